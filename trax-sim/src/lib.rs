@@ -1,0 +1,2 @@
+//! The TRaX machine, functionally simulated.
+pub mod scene;

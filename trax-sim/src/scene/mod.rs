@@ -1,0 +1,209 @@
+//! Scene description as read from files, before it is laid out in TRaX memory.
+//!
+//! [`load_scene`] reads an OBJ model (with its MTL libraries), a TRaX `.view` file and a
+//! `.light` file. The result is plain host data; [`crate::layout`] turns it into the memory
+//! image that kernels see.
+
+mod obj;
+mod view;
+
+pub use obj::load_obj;
+pub use view::{parse_light, parse_view, read_light_file, read_view_file};
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+/// A material as the MTL file gives it. The default grey material that TRaX appends is not
+/// in [`Scene::materials`]; [`crate::layout`] appends it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// MTL `illum`, stored as TRaX's material type (word 0).
+    pub illum: i32,
+    pub ka: Vec3,
+    pub kd: Vec3,
+    pub ks: Vec3,
+    /// MTL `Ke`: emitted radiance. TRaX drops it; we keep it in the emission table.
+    pub ke: Vec3,
+    /// MTL `Ni`, the index of refraction (TRaX stores it in word 16).
+    pub ni: f32,
+}
+
+impl Material {
+    /// The grey material TRaX appends after the MTL's materials: Kd = 0.78, nothing else.
+    pub fn default_grey() -> Self {
+        Material {
+            name: "(default grey)".to_string(),
+            illum: 0,
+            ka: Vec3::ZERO,
+            kd: Vec3::splat(0.78),
+            ks: Vec3::ZERO,
+            ke: Vec3::ZERO,
+            ni: 1.0,
+        }
+    }
+}
+
+/// One triangle of the model, with the index of its material in [`Scene::materials`]
+/// (an index equal to `materials.len()` means the appended default grey).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneTriangle {
+    pub p: [Vec3; 3],
+    /// Vertex normals from `vn` lines, if the face has them.
+    pub n: Option<[Vec3; 3]>,
+    /// Texture coordinates from `vt` lines (u, v, 0), if the face has them.
+    pub uv: Option<[Vec3; 3]>,
+    pub material: u32,
+}
+
+impl SceneTriangle {
+    /// Geometric normal (p1 - p0) x (p2 - p0), normalised; zero for a degenerate triangle.
+    pub fn geometric_normal(&self) -> Vec3 {
+        (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0]).normalize_or_zero()
+    }
+}
+
+/// A TRaX `.view` file: a pinhole (or thin-lens) camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    pub eye: Vec3,
+    /// Viewing direction (not a look-at point).
+    pub gaze: Vec3,
+    pub up: Vec3,
+    pub aperture: f32,
+    pub left: f32,
+    pub right: f32,
+    pub bottom: f32,
+    pub top: f32,
+    /// Distance from the eye to the image plane.
+    pub distance: f32,
+}
+
+/// The scene's point light. TRaX's `.light` file gives only the position; ours may add an
+/// RGB intensity (radiant intensity, in the scene's units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointLight {
+    pub position: Vec3,
+    pub intensity: Vec3,
+}
+
+impl PointLight {
+    /// simtrax's light when no file is given: (7.97, 1.4, -1.74), unit intensity.
+    pub fn trax_default() -> Self {
+        PointLight { position: Vec3::new(7.97, 1.4, -1.74), intensity: Vec3::ONE }
+    }
+}
+
+/// A loaded scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub triangles: Vec<SceneTriangle>,
+    pub materials: Vec<Material>,
+    pub view: View,
+    pub light: PointLight,
+    /// Where each part came from, for messages and reports.
+    pub model_path: PathBuf,
+    pub view_path: Option<PathBuf>,
+    pub light_path: Option<PathBuf>,
+    /// Faces dropped because they have no area.
+    pub degenerate_triangles: usize,
+    /// Things the loader accepted but that a user should hear about.
+    pub warnings: Vec<String>,
+}
+
+/// Which files make up a scene. A missing view or light file is looked for next to the
+/// model (`<stem>.view`, `<stem>.light`).
+#[derive(Clone, Debug, Default)]
+pub struct ScenePaths {
+    pub model: PathBuf,
+    pub view: Option<PathBuf>,
+    pub light: Option<PathBuf>,
+}
+
+/// An error in a scene file, naming the file and, where there is one, the line.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneError {
+    pub path: PathBuf,
+    /// 1-based line number.
+    pub line: Option<usize>,
+    pub message: String,
+}
+
+impl SceneError {
+    pub fn new(path: &Path, line: Option<usize>, message: impl Into<String>) -> Self {
+        SceneError { path: path.to_path_buf(), line, message: message.into() }
+    }
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{}: {}", self.path.display(), line, self.message),
+            None => write!(f, "{}: {}", self.path.display(), self.message),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// Loads a model with its view and light. See [`ScenePaths`] for how missing files are found.
+pub fn load_scene(paths: &ScenePaths) -> Result<Scene, SceneError> {
+    let model = load_obj(&paths.model)?;
+    let mut warnings = model.warnings;
+
+    let view_path = match &paths.view {
+        Some(p) => p.clone(),
+        None => {
+            let guess = paths.model.with_extension("view");
+            if guess.is_file() {
+                guess
+            } else {
+                return Err(SceneError::new(
+                    &paths.model,
+                    None,
+                    format!("no view file given and {} does not exist (use --view-file)", guess.display()),
+                ));
+            }
+        }
+    };
+    let view = read_view_file(&view_path)?;
+
+    let (light, light_path) = match &paths.light {
+        Some(p) => (read_light_file(p)?, Some(p.clone())),
+        None => {
+            let guess = paths.model.with_extension("light");
+            if guess.is_file() {
+                (read_light_file(&guess)?, Some(guess))
+            } else {
+                warnings.push(format!(
+                    "no light file given and {} does not exist: using TRaX's default point light at (7.97, 1.4, -1.74)",
+                    guess.display()
+                ));
+                (PointLight::trax_default(), None)
+            }
+        }
+    };
+
+    Ok(Scene {
+        triangles: model.triangles,
+        materials: model.materials,
+        view,
+        light,
+        model_path: paths.model.clone(),
+        view_path: Some(view_path),
+        light_path,
+        degenerate_triangles: model.degenerate_triangles,
+        warnings,
+    })
+}
+
+/// What [`load_obj`] returns: the geometry and materials of one OBJ file.
+#[derive(Clone, Debug, Default)]
+pub struct ObjModel {
+    pub triangles: Vec<SceneTriangle>,
+    pub materials: Vec<Material>,
+    pub degenerate_triangles: usize,
+    pub warnings: Vec<String>,
+}
