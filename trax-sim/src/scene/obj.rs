@@ -22,7 +22,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::view::read_text;
+use super::view::{decode_text, read_text};
 use super::{Material, ObjModel, SceneError, SceneTriangle};
 
 /// Loads an OBJ model and the MTL libraries it names (relative to the OBJ's directory).
@@ -73,13 +73,15 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
         let has_n = !mesh.normals.is_empty() && mesh.normals.len() / 3 == vertex_count;
         if !mesh.texcoords.is_empty() && !has_uv {
             warnings.push(format!(
-                "object `{}`: only some faces have texture coordinates; ignoring them",
+                "{}: object `{}`: only some faces have texture coordinates; ignoring them",
+                path.display(),
                 model.name
             ));
         }
         if !mesh.normals.is_empty() && !has_n {
             warnings.push(format!(
-                "object `{}`: only some faces have vertex normals; ignoring them",
+                "{}: object `{}`: only some faces have vertex normals; ignoring them",
+                path.display(),
                 model.name
             ));
         }
@@ -140,10 +142,10 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
         ));
     }
     if triangles.is_empty() {
-        let detail = if degenerate > 0 {
-            format!(" (all {degenerate} are degenerate)")
-        } else {
-            String::new()
+        let detail = match degenerate {
+            0 => String::new(),
+            1 => " (its only triangle is degenerate)".to_string(),
+            n => format!(" (all {n} are degenerate)"),
         };
         return Err(SceneError::new(
             path,
@@ -361,11 +363,7 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
                             mtl_path.display()
                         ))
                     })?;
-                    let mtl_text = String::from_utf8(bytes).map_err(|e| {
-                        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-                        let line = 1 + valid.iter().filter(|&&b| b == b'\n').count();
-                        SceneError::new(&mtl_path, Some(line), "the file is not valid UTF-8 text")
-                    })?;
+                    let mtl_text = decode_text(bytes, &mtl_path)?;
                     let (normalised, names) = prepare_mtl(&mtl_text, &mtl_path)?;
                     known_materials.extend(names);
                     combined.push_str(&normalised);
