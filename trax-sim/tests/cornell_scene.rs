@@ -12,10 +12,7 @@ fn cornell_dir() -> PathBuf {
 
 /// The box, with its view and light found next to the model.
 fn cornell() -> Scene {
-    let paths = ScenePaths {
-        model: cornell_dir().join("cornell.obj"),
-        ..Default::default()
-    };
+    let paths = ScenePaths { model: cornell_dir().join("cornell.obj"), ..Default::default() };
     load_scene(&paths).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -40,11 +37,7 @@ impl Block {
 
     /// Whether every vertex of `t` is a corner of the block.
     fn owns(&self, t: &SceneTriangle) -> bool {
-        t.p.iter().all(|p| {
-            self.top
-                .iter()
-                .any(|c| c.x == p.x && c.z == p.z && (p.y == 0.0 || p.y == c.y))
-        })
+        t.p.iter().all(|p| self.top.iter().any(|c| c.x == p.x && c.z == p.z && (p.y == 0.0 || p.y == c.y)))
     }
 }
 
@@ -71,11 +64,7 @@ fn tall_block() -> Block {
 }
 
 fn material_index(scene: &Scene, name: &str) -> u32 {
-    scene
-        .materials
-        .iter()
-        .position(|m| m.name == name)
-        .unwrap_or_else(|| panic!("no {name}")) as u32
+    scene.materials.iter().position(|m| m.name == name).unwrap_or_else(|| panic!("no {name}")) as u32
 }
 
 #[test]
@@ -89,20 +78,12 @@ fn loads_with_its_view_and_light() {
     let names: Vec<_> = scene.materials.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(names, ["white", "red", "green", "light"]);
     // No triangle falls back to the default grey.
-    assert!(
-        scene
-            .triangles
-            .iter()
-            .all(|t| (t.material as usize) < scene.materials.len())
-    );
+    assert!(scene.triangles.iter().all(|t| (t.material as usize) < scene.materials.len()));
     let count = |name: &str| {
         let id = material_index(&scene, name);
         scene.triangles.iter().filter(|t| t.material == id).count()
     };
-    assert_eq!(
-        (count("white"), count("red"), count("green"), count("light")),
-        (26, 2, 2, 2)
-    );
+    assert_eq!((count("white"), count("red"), count("green"), count("light")), (26, 2, 2, 2));
 }
 
 #[test]
@@ -126,11 +107,7 @@ fn block_faces_point_out_of_their_blocks() {
     let white = material_index(&scene, "white");
     for block in [short_block(), tall_block()] {
         let faces: Vec<_> = scene.triangles.iter().filter(|t| block.owns(t)).collect();
-        assert_eq!(
-            faces.len(),
-            10,
-            "a block has a top and four sides, 2 triangles each"
-        );
+        assert_eq!(faces.len(), 10, "a block has a top and four sides, 2 triangles each");
         let c = block.centroid();
         for t in faces {
             assert_eq!(t.material, white);
@@ -145,16 +122,9 @@ fn room_faces_point_into_the_room() {
     let scene = cornell();
     let light = material_index(&scene, "light");
     let (short, tall) = (short_block(), tall_block());
-    let room: Vec<_> = scene
-        .triangles
-        .iter()
-        .filter(|t| t.material != light && !short.owns(t) && !tall.owns(t))
-        .collect();
-    assert_eq!(
-        room.len(),
-        10,
-        "floor, ceiling, back wall and two side walls"
-    );
+    let room: Vec<_> =
+        scene.triangles.iter().filter(|t| t.material != light && !short.owns(t) && !tall.owns(t)).collect();
+    assert_eq!(room.len(), 10, "floor, ceiling, back wall and two side walls");
     let centre = Vec3::new(278.0, 274.4, 279.6);
     for t in room {
         let inward = (centre - centroid(t)).dot(t.geometric_normal());
@@ -177,11 +147,7 @@ fn room_faces_point_into_the_room() {
 fn area_light_faces_down() {
     let scene = cornell();
     let light = material_index(&scene, "light");
-    let lights: Vec<_> = scene
-        .triangles
-        .iter()
-        .filter(|t| t.material == light)
-        .collect();
+    let lights: Vec<_> = scene.triangles.iter().filter(|t| t.material == light).collect();
     assert_eq!(lights.len(), 2);
     for t in &lights {
         assert_eq!(t.geometric_normal(), Vec3::NEG_Y);
@@ -201,13 +167,9 @@ fn camera() {
     assert_eq!(view.gaze, Vec3::Z);
     assert_eq!(view.up, Vec3::Y);
     assert_eq!(view.aperture, 0.0);
-    assert_eq!(
-        (view.left, view.right, view.bottom, view.top),
-        (-1.0, 1.0, -1.0, 1.0)
-    );
+    assert_eq!((view.left, view.right, view.bottom, view.top), (-1.0, 1.0, -1.0, 1.0));
     // The camera maps y in [bottom, top] to a ray with tangent y / distance.
-    let fov =
-        ((view.top / view.distance).atan() - (view.bottom / view.distance).atan()).to_degrees();
+    let fov = ((view.top / view.distance).atan() - (view.bottom / view.distance).atan()).to_degrees();
     assert_abs_diff_eq!(fov, 39.3077, epsilon = 1e-3);
     let published = 2.0 * (12.5f64 / 35.0).atan().to_degrees();
     assert_abs_diff_eq!(f64::from(fov), published, epsilon = 1e-4);
@@ -217,19 +179,12 @@ fn camera() {
 fn point_light_matches_the_area_light() {
     let scene = cornell();
     let light = material_index(&scene, "light");
-    let lights: Vec<_> = scene
-        .triangles
-        .iter()
-        .filter(|t| t.material == light)
-        .collect();
+    let lights: Vec<_> = scene.triangles.iter().filter(|t| t.material == light).collect();
     let light_area: f32 = lights.iter().map(|t| area(t)).sum();
     let centre = lights.iter().map(|t| centroid(t) * area(t)).sum::<Vec3>() / light_area;
     let ke = scene.materials[light as usize].ke;
 
-    assert_eq!(
-        scene.light.intensity,
-        Vec3::new(232050.0, 163800.0, 54600.0)
-    );
+    assert_eq!(scene.light.intensity, Vec3::new(232050.0, 163800.0, 54600.0));
     let expected = ke * light_area;
     assert!(
         (scene.light.intensity - expected).abs().max_element() <= 1e-5 * expected.max_element(),

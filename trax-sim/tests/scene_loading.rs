@@ -5,9 +5,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use trax_sim::scene::{
-    ObjModel, SceneError, load_obj, parse_light, parse_view, read_light_file, read_view_file,
-};
+use trax_sim::scene::{ObjModel, SceneError, load_obj, parse_light, parse_view, read_light_file, read_view_file};
 
 /// A directory of fixture files, unique to one test, removed when the test ends.
 struct Fixture {
@@ -16,9 +14,7 @@ struct Fixture {
 
 impl Fixture {
     fn new(test: &str) -> Self {
-        let dir = std::env::temp_dir()
-            .join(format!("trax-scene-loading-{}", std::process::id()))
-            .join(test);
+        let dir = std::env::temp_dir().join(format!("trax-scene-loading-{}", std::process::id())).join(test);
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).expect("create fixture directory");
         Fixture { dir }
@@ -49,19 +45,13 @@ fn assert_error(err: &SceneError, path: &Path, line: Option<usize>, needles: &[&
     assert_eq!(err.path, path, "wrong file in {err}");
     assert_eq!(err.line, line, "wrong line in {err}");
     for needle in needles {
-        assert!(
-            err.message.contains(needle),
-            "`{err}` does not mention `{needle}`"
-        );
+        assert!(err.message.contains(needle), "`{err}` does not mention `{needle}`");
     }
     let prefix = match line {
         Some(line) => format!("{}:{line}: ", path.display()),
         None => format!("{}: ", path.display()),
     };
-    assert!(
-        err.to_string().starts_with(&prefix),
-        "`{err}` does not start with `{prefix}`"
-    );
+    assert!(err.to_string().starts_with(&prefix), "`{err}` does not start with `{prefix}`");
 }
 
 const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
@@ -75,76 +65,38 @@ fn missing_obj_file() {
     let path = fx.dir.join("nothing-here.obj");
     let err = load_obj(&path).unwrap_err();
     let shown = path.display().to_string();
-    assert_error(
-        &err,
-        &path,
-        None,
-        &["cannot read", &shown, "No such file or directory"],
-    );
+    assert_error(&err, &path, None, &["cannot read", &shown, "No such file or directory"]);
 }
 
 #[test]
 fn vertex_with_two_numbers() {
     let fx = Fixture::new("vertex_with_two_numbers");
-    let err = fx
-        .load("# a comment\nv 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n")
-        .unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(3),
-        &["vertex (v)", "needs 3 numbers"],
-    );
+    let err = fx.load("# a comment\nv 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n").unwrap_err();
+    assert_error(&err, &fx.dir.join("model.obj"), Some(3), &["vertex (v)", "needs 3 numbers"]);
 }
 
 #[test]
 fn vertex_with_a_word() {
     let fx = Fixture::new("vertex_with_a_word");
     let err = fx.load("v 0 0 0\nv 1 zero 0\n").unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(2),
-        &["`zero` is not a number"],
-    );
+    assert_error(&err, &fx.dir.join("model.obj"), Some(2), &["`zero` is not a number"]);
 }
 
 #[test]
 fn nan_coordinate() {
     let fx = Fixture::new("nan_coordinate");
-    let err = fx
-        .load("v 0 0 0\nv 1 0 0\nv NaN 1 0\nf 1 2 3\n")
-        .unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(3),
-        &["non-finite coordinate", "NaN"],
-    );
+    let err = fx.load("v 0 0 0\nv 1 0 0\nv NaN 1 0\nf 1 2 3\n").unwrap_err();
+    assert_error(&err, &fx.dir.join("model.obj"), Some(3), &["non-finite coordinate", "NaN"]);
 }
 
 #[test]
 fn infinite_coordinate() {
     let fx = Fixture::new("infinite_coordinate");
-    let err = fx
-        .load("v 0 0 0\nv 1 0 inf\nv 0 1 0\nf 1 2 3\n")
-        .unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(2),
-        &["non-finite coordinate", "inf"],
-    );
+    let err = fx.load("v 0 0 0\nv 1 0 inf\nv 0 1 0\nf 1 2 3\n").unwrap_err();
+    assert_error(&err, &fx.dir.join("model.obj"), Some(2), &["non-finite coordinate", "inf"]);
     // A number too large for f32 is infinite too.
-    let err = fx
-        .load("v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n")
-        .unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(3),
-        &["non-finite coordinate"],
-    );
+    let err = fx.load("v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n").unwrap_err();
+    assert_error(&err, &fx.dir.join("model.obj"), Some(3), &["non-finite coordinate"]);
 }
 
 #[test]
@@ -152,21 +104,11 @@ fn malformed_texcoord_and_normal() {
     let fx = Fixture::new("malformed_texcoord_and_normal");
     let obj = fx.dir.join("model.obj");
     let err = fx.load("vt 0.5 x\n").unwrap_err();
-    assert_error(
-        &err,
-        &obj,
-        Some(1),
-        &["texture coordinate (vt)", "`x` is not a number"],
-    );
+    assert_error(&err, &obj, Some(1), &["texture coordinate (vt)", "`x` is not a number"]);
     let err = fx.load("vt\n").unwrap_err();
     assert_error(&err, &obj, Some(1), &["texture coordinate (vt)", "found 0"]);
     let err = fx.load("vn 0 1\n").unwrap_err();
-    assert_error(
-        &err,
-        &obj,
-        Some(1),
-        &["normal (vn)", "needs 3 numbers, found 2"],
-    );
+    assert_error(&err, &obj, Some(1), &["normal (vn)", "needs 3 numbers, found 2"]);
     let err = fx.load("v 0 0 0\nvn 0 inf 0\n").unwrap_err();
     assert_error(&err, &obj, Some(2), &["normal (vn)", "non-finite"]);
 }
@@ -175,12 +117,7 @@ fn malformed_texcoord_and_normal() {
 fn face_index_zero() {
     let fx = Fixture::new("face_index_zero");
     let err = fx.load(&format!("{TRIANGLE}f 0 1 2\n")).unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(4),
-        &["index 0", "start at 1"],
-    );
+    assert_error(&err, &fx.dir.join("model.obj"), Some(4), &["index 0", "start at 1"]);
 }
 
 #[test]
@@ -188,46 +125,21 @@ fn face_index_out_of_range() {
     let fx = Fixture::new("face_index_out_of_range");
     let obj = fx.dir.join("model.obj");
     let err = fx.load(&format!("{TRIANGLE}f 1 2 4\n")).unwrap_err();
-    assert_error(
-        &err,
-        &obj,
-        Some(4),
-        &["vertex index 4 is out of range", "3 vertices"],
-    );
+    assert_error(&err, &obj, Some(4), &["vertex index 4 is out of range", "3 vertices"]);
     let err = fx.load(&format!("{TRIANGLE}f 1 2 -4\n")).unwrap_err();
     assert_error(&err, &obj, Some(4), &["vertex index -4 is out of range"]);
     // A vertex defined after the face does not count.
-    let err = fx
-        .load(&format!("{TRIANGLE}f 1 2 3 4\nv 1 1 0\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("{TRIANGLE}f 1 2 3 4\nv 1 1 0\n")).unwrap_err();
     assert_error(&err, &obj, Some(4), &["vertex index 4 is out of range"]);
     // Texture coordinate and normal indices are checked too.
-    let err = fx
-        .load(&format!("{TRIANGLE}vt 0 0\nf 1/1 2/2 3/1\n"))
-        .unwrap_err();
-    assert_error(
-        &err,
-        &obj,
-        Some(5),
-        &["texture coordinate index 2 is out of range"],
-    );
-    let err = fx
-        .load(&format!("{TRIANGLE}f 1//1 2//1 3//1\n"))
-        .unwrap_err();
-    assert_error(
-        &err,
-        &obj,
-        Some(4),
-        &["normal index 1 is out of range", "0 normals"],
-    );
+    let err = fx.load(&format!("{TRIANGLE}vt 0 0\nf 1/1 2/2 3/1\n")).unwrap_err();
+    assert_error(&err, &obj, Some(5), &["texture coordinate index 2 is out of range"]);
+    let err = fx.load(&format!("{TRIANGLE}f 1//1 2//1 3//1\n")).unwrap_err();
+    assert_error(&err, &obj, Some(4), &["normal index 1 is out of range", "0 normals"]);
     // Indices too large for any integer type are out of range, not a crash.
-    let err = fx
-        .load(&format!("{TRIANGLE}f 1 2 9223372036854775807\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("{TRIANGLE}f 1 2 9223372036854775807\n")).unwrap_err();
     assert_error(&err, &obj, Some(4), &["out of range"]);
-    let err = fx
-        .load(&format!("{TRIANGLE}f 1 2 -9223372036854775808\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("{TRIANGLE}f 1 2 -9223372036854775808\n")).unwrap_err();
     assert_error(&err, &obj, Some(4), &["out of range"]);
 }
 
@@ -249,12 +161,7 @@ fn face_index_not_an_integer() {
 fn face_with_two_vertices() {
     let fx = Fixture::new("face_with_two_vertices");
     let err = fx.load(&format!("{TRIANGLE}\nf 1 2\n")).unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(5),
-        &["face (f) needs at least 3 vertices, found 2"],
-    );
+    assert_error(&err, &fx.dir.join("model.obj"), Some(5), &["face (f) needs at least 3 vertices, found 2"]);
 }
 
 #[test]
@@ -273,17 +180,9 @@ fn degenerate_triangles_are_skipped_and_counted() {
     assert_eq!(model.triangles.len(), 2);
     assert_eq!(model.triangles[0].p, [Vec3::ZERO, Vec3::X, Vec3::Y]);
     assert_eq!(model.triangles[1].p, [Vec3::Y, Vec3::X, Vec3::ZERO]);
-    let summaries: Vec<_> = model
-        .warnings
-        .iter()
-        .filter(|w| w.contains("degenerate"))
-        .collect();
+    let summaries: Vec<_> = model.warnings.iter().filter(|w| w.contains("degenerate")).collect();
     assert_eq!(summaries.len(), 1, "{:?}", model.warnings);
-    assert!(
-        summaries[0].contains("skipped 2 degenerate triangles"),
-        "{}",
-        summaries[0]
-    );
+    assert!(summaries[0].contains("skipped 2 degenerate triangles"), "{}", summaries[0]);
 }
 
 #[test]
@@ -296,12 +195,7 @@ fn model_without_faces_is_rejected() {
     assert_error(&err, &obj, None, &["the model has no triangles"]);
     // Only degenerate faces: nothing left either.
     let err = fx.load("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n").unwrap_err();
-    assert_error(
-        &err,
-        &obj,
-        None,
-        &["the model has no triangles", "degenerate"],
-    );
+    assert_error(&err, &obj, None, &["the model has no triangles", "degenerate"]);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -310,9 +204,7 @@ fn model_without_faces_is_rejected() {
 #[test]
 fn quad_is_split_into_a_fan() {
     let fx = Fixture::new("quad_fan");
-    let model = fx
-        .load("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
-        .unwrap();
+    let model = fx.load("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n").unwrap();
     let v = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
     let tris: Vec<_> = model.triangles.iter().map(|t| t.p).collect();
     assert_eq!(tris, vec![[v[0], v[1], v[2]], [v[0], v[2], v[3]]]);
@@ -322,9 +214,7 @@ fn quad_is_split_into_a_fan() {
 #[test]
 fn pentagon_is_split_into_a_fan() {
     let fx = Fixture::new("pentagon_fan");
-    let model = fx
-        .load("v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 3 0\nv -1 1 0\nf 1 2 3 4 5\n")
-        .unwrap();
+    let model = fx.load("v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 3 0\nv -1 1 0\nf 1 2 3 4 5\n").unwrap();
     let v = [
         Vec3::new(0.0, 0.0, 0.0),
         Vec3::new(2.0, 0.0, 0.0),
@@ -333,10 +223,7 @@ fn pentagon_is_split_into_a_fan() {
         Vec3::new(-1.0, 1.0, 0.0),
     ];
     let tris: Vec<_> = model.triangles.iter().map(|t| t.p).collect();
-    assert_eq!(
-        tris,
-        vec![[v[0], v[1], v[2]], [v[0], v[2], v[3]], [v[0], v[3], v[4]]]
-    );
+    assert_eq!(tris, vec![[v[0], v[1], v[2]], [v[0], v[2], v[3]], [v[0], v[3], v[4]]]);
 }
 
 #[test]
@@ -356,11 +243,7 @@ fn negative_indices_are_relative() {
         vec![
             [Vec3::ZERO, Vec3::X, Vec3::Y],
             [x5, Vec3::new(6.0, 0.0, 0.0), Vec3::new(5.0, 1.0, 0.0)],
-            [
-                Vec3::ZERO,
-                Vec3::new(6.0, 0.0, 0.0),
-                Vec3::new(5.0, 1.0, 0.0)
-            ],
+            [Vec3::ZERO, Vec3::new(6.0, 0.0, 0.0), Vec3::new(5.0, 1.0, 0.0)],
         ]
     );
 }
@@ -391,18 +274,13 @@ fn partial_texture_coordinates_are_dropped() {
     let fx = Fixture::new("partial_texcoords");
     // A face with texture coordinates on only some vertices has none; within one object,
     // faces with and without them cannot be told apart, so all are dropped with a warning.
-    let model = fx
-        .load("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3//1\nf 1/1 2/1 3/1\n")
-        .unwrap();
+    let model = fx.load("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3//1\nf 1/1 2/1 3/1\n").unwrap();
     assert_eq!(model.triangles.len(), 2);
     assert!(model.triangles.iter().all(|t| t.uv.is_none()));
     assert_eq!(model.triangles[0].p, [Vec3::ZERO, Vec3::X, Vec3::Y]);
     assert_eq!(model.triangles[1].p, [Vec3::ZERO, Vec3::X, Vec3::Y]);
     assert!(
-        model
-            .warnings
-            .iter()
-            .any(|w| w.contains("only some faces have texture coordinates")),
+        model.warnings.iter().any(|w| w.contains("only some faces have texture coordinates")),
         "{:?}",
         model.warnings
     );
@@ -423,12 +301,7 @@ fn comments_w_and_vertex_colours() {
         .unwrap();
     assert_eq!(model.triangles.len(), 1);
     assert_eq!(model.triangles[0].p, [Vec3::ZERO, Vec3::X, Vec3::Y]);
-    assert!(
-        model
-            .warnings
-            .iter()
-            .any(|w| w.contains("ignored 1 line/point element"))
-    );
+    assert!(model.warnings.iter().any(|w| w.contains("ignored 1 line/point element")));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -437,48 +310,30 @@ fn comments_w_and_vertex_colours() {
 #[test]
 fn missing_mtllib() {
     let fx = Fixture::new("missing_mtllib");
-    let err = fx
-        .load(&format!(
-            "# header\nmtllib nowhere.mtl\n{TRIANGLE}f 1 2 3\n"
-        ))
-        .unwrap_err();
+    let err = fx.load(&format!("# header\nmtllib nowhere.mtl\n{TRIANGLE}f 1 2 3\n")).unwrap_err();
     let shown = fx.dir.join("nowhere.mtl").display().to_string();
     assert_error(
         &err,
         &fx.dir.join("model.obj"),
         Some(2),
-        &[
-            "cannot read material library",
-            &shown,
-            "No such file or directory",
-        ],
+        &["cannot read material library", &shown, "No such file or directory"],
     );
     let err = fx.load("mtllib\n").unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(1),
-        &["mtllib without a file name"],
-    );
+    assert_error(&err, &fx.dir.join("model.obj"), Some(1), &["mtllib without a file name"]);
 }
 
 #[test]
 fn kd_with_one_number_is_grey() {
     let fx = Fixture::new("kd_grey");
     fx.file("m.mtl", "newmtl grey\nKd 0.5\nKe 2\n");
-    let model = fx
-        .load(&format!("mtllib m.mtl\nusemtl grey\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap();
+    let model = fx.load(&format!("mtllib m.mtl\nusemtl grey\n{TRIANGLE}f 1 2 3\n")).unwrap();
     assert_eq!(model.materials.len(), 1);
     let m = &model.materials[0];
     assert_eq!(m.name, "grey");
     assert_eq!(m.kd, Vec3::splat(0.5));
     assert_eq!(m.ke, Vec3::splat(2.0));
     // Missing values take their defaults.
-    assert_eq!(
-        (m.ka, m.ks, m.ni, m.illum),
-        (Vec3::ZERO, Vec3::ZERO, 1.0, 0)
-    );
+    assert_eq!((m.ka, m.ks, m.ni, m.illum), (Vec3::ZERO, Vec3::ZERO, 1.0, 0));
     assert_eq!(model.triangles[0].material, 0);
     assert!(model.warnings.is_empty(), "{:?}", model.warnings);
 }
@@ -487,26 +342,15 @@ fn kd_with_one_number_is_grey() {
 fn kd_with_two_numbers_is_rejected() {
     let fx = Fixture::new("kd_two_numbers");
     let mtl = fx.file("m.mtl", "# materials\nnewmtl a\nKd 0.5 0.5\n");
-    let err = fx
-        .load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap_err();
-    assert_error(
-        &err,
-        &mtl,
-        Some(3),
-        &["Kd needs 1 number (grey) or 3 numbers", "found 2"],
-    );
+    let err = fx.load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n")).unwrap_err();
+    assert_error(&err, &mtl, Some(3), &["Kd needs 1 number (grey) or 3 numbers", "found 2"]);
     // Four numbers are no better.
     fs::write(&mtl, "newmtl a\nKs 1 1 1 1\n").unwrap();
-    let err = fx
-        .load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n")).unwrap_err();
     assert_error(&err, &mtl, Some(2), &["Ks needs 1 number", "found 4"]);
     // No numbers at all (tobj would panic on this one).
     fs::write(&mtl, "newmtl a\n\nKa\n").unwrap();
-    let err = fx
-        .load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n")).unwrap_err();
     assert_error(&err, &mtl, Some(3), &["Ka needs 1 number", "found 0"]);
 }
 
@@ -514,14 +358,10 @@ fn kd_with_two_numbers_is_rejected() {
 fn kd_with_a_word_is_rejected() {
     let fx = Fixture::new("kd_word");
     let mtl = fx.file("m.mtl", "newmtl a\nKd abc\n");
-    let err = fx
-        .load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n")).unwrap_err();
     assert_error(&err, &mtl, Some(2), &["Kd", "`abc` is not a number"]);
     fs::write(&mtl, "newmtl a\nKe 1 nan 1\n").unwrap();
-    let err = fx
-        .load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap_err();
+    let err = fx.load(&format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n")).unwrap_err();
     assert_error(&err, &mtl, Some(2), &["Ke", "non-finite"]);
 }
 
@@ -531,11 +371,7 @@ fn other_mtl_errors() {
     let mtl = fx.dir.join("m.mtl");
     let obj = format!("mtllib m.mtl\n{TRIANGLE}f 1 2 3\n");
     let cases: [(&str, usize, &str); 6] = [
-        (
-            "newmtl a\nillum 2.5\n",
-            2,
-            "illum needs one integer from 0 to 10",
-        ),
+        ("newmtl a\nillum 2.5\n", 2, "illum needs one integer from 0 to 10"),
         ("newmtl a\nillum 300\n", 2, "illum needs one integer"),
         ("newmtl a\nillum\n", 2, "illum needs one integer"),
         ("newmtl a\nNi glass\n", 2, "`glass` is not a number"),
@@ -557,9 +393,7 @@ fn mtl_values_are_read() {
         "newmtl glass # comment\nillum 7\nKa 0.1 0.2 0.3\nKd 0.4 0.5 0.6\nKs 1 1 1\n\
          Ni 1.5\nNs 100\nd 0.5\nmap_Kd texture.png\n",
     );
-    let model = fx
-        .load(&format!("mtllib m.mtl\nusemtl glass\n{TRIANGLE}f 1 2 3\n"))
-        .unwrap();
+    let model = fx.load(&format!("mtllib m.mtl\nusemtl glass\n{TRIANGLE}f 1 2 3\n")).unwrap();
     let m = &model.materials[0];
     assert_eq!(m.name, "glass");
     assert_eq!(m.illum, 7);
@@ -593,11 +427,7 @@ fn usemtl_order_and_unknown_materials() {
     let ids: Vec<_> = model.triangles.iter().map(|t| t.material).collect();
     // Before any usemtl and for the unknown `chrome`: the default grey, index 3.
     assert_eq!(ids, [3, 2, 0, 3, 1, 3]);
-    let unknown: Vec<_> = model
-        .warnings
-        .iter()
-        .filter(|w| w.contains("chrome"))
-        .collect();
+    let unknown: Vec<_> = model.warnings.iter().filter(|w| w.contains("chrome")).collect();
     assert_eq!(unknown.len(), 1, "{:?}", model.warnings);
     assert!(unknown[0].contains("model.obj:11:"), "{}", unknown[0]);
     assert_eq!(model.warnings.len(), 1, "{:?}", model.warnings);
@@ -657,35 +487,17 @@ fn odd_lines_never_panic() {
             assert_eq!(err.path, fx.dir.join("model.obj"), "{line}: {err}");
         }
     }
-    let odd_mtl = [
-        "Kd",
-        "Kd 1 2",
-        "Ka 1 1 1 1",
-        "Ke -",
-        "Ni",
-        "illum -1",
-        "newmtl",
-        "Kd 1e40",
-    ];
+    let odd_mtl = ["Kd", "Kd 1 2", "Ka 1 1 1 1", "Ke -", "Ni", "illum -1", "newmtl", "Kd 1e40"];
     for line in odd_mtl {
         fs::write(fx.dir.join("m.mtl"), format!("newmtl a\n{line}\n")).unwrap();
         let text = format!("mtllib m.mtl\nusemtl a\n{TRIANGLE}f 1 2 3\n");
         let err = fx.load(&text).unwrap_err();
-        assert_eq!(
-            (err.path, err.line),
-            (fx.dir.join("m.mtl"), Some(2)),
-            "{line}"
-        );
+        assert_eq!((err.path, err.line), (fx.dir.join("m.mtl"), Some(2)), "{line}");
     }
     // Not UTF-8: the line of the bad byte.
     fs::write(fx.dir.join("model.obj"), b"v 0 0 0\nv 1 0 0\n# caf\xe9\n").unwrap();
     let err = load_obj(&fx.dir.join("model.obj")).unwrap_err();
-    assert_error(
-        &err,
-        &fx.dir.join("model.obj"),
-        Some(3),
-        &["not valid UTF-8"],
-    );
+    assert_error(&err, &fx.dir.join("model.obj"), Some(3), &["not valid UTF-8"]);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -702,10 +514,7 @@ fn view_file_is_read() {
     assert_eq!(view.gaze, Vec3::new(0.0, 0.0, -1.0));
     assert_eq!(view.up, Vec3::Y);
     assert_eq!(view.aperture, 0.1);
-    assert_eq!(
-        (view.left, view.right, view.bottom, view.top),
-        (-1.0, 1.0, -0.75, 0.75)
-    );
+    assert_eq!((view.left, view.right, view.bottom, view.top), (-1.0, 1.0, -0.75, 0.75));
     assert_eq!(view.distance, 2.0);
     // All on one line is the same view.
     let one_line = parse_view("1 2 3 0 0 -1 0 1 0 0.1 -1 1 -0.75 0.75 2", &path).unwrap();
@@ -716,19 +525,9 @@ fn view_file_is_read() {
 fn view_with_14_numbers() {
     let path = Path::new("short.view");
     let err = parse_view("0 0 0\n0 0 1\n0 1 0\n0 -1 1 -1 1\n\n", path).unwrap_err();
-    assert_error(
-        &err,
-        path,
-        Some(4),
-        &["found 14 numbers", "15", "missing distance"],
-    );
+    assert_error(&err, path, Some(4), &["found 14 numbers", "15", "missing distance"]);
     let err = parse_view("0 0 0 0 0", path).unwrap_err();
-    assert_error(
-        &err,
-        path,
-        Some(1),
-        &["found 5 numbers", "missing gaze direction z, up x"],
-    );
+    assert_error(&err, path, Some(1), &["found 5 numbers", "missing gaze direction z, up x"]);
     let err = parse_view("", path).unwrap_err();
     assert_error(&err, path, Some(1), &["found 0 numbers", "missing eye x"]);
 }
@@ -767,36 +566,12 @@ fn view_with_zero_distance() {
 fn other_view_errors() {
     let path = Path::new("bad.view");
     let cases = [
-        (
-            "0 0 0\n0 0 1\n0 0 0\n0 -1 1 -1 1 1\n",
-            3,
-            "up vector is (0, 0, 0)",
-        ),
-        (
-            "0 0 0\n0 0 1\n0 0 -3\n0 -1 1 -1 1 1\n",
-            3,
-            "parallel to the gaze",
-        ),
-        (
-            "0 0 0\n0 0 1\n0 1 0\n-0.5 -1 1 -1 1 1\n",
-            4,
-            "aperture is negative",
-        ),
-        (
-            "0 0 0\n0 0 1\n0 1 0\n0\n1 1 -1 1 1\n",
-            5,
-            "left and right are equal",
-        ),
-        (
-            "0 0 0\n0 0 1\n0 1 0\n0\n-1 1 2 2 1\n",
-            5,
-            "bottom and top are equal",
-        ),
-        (
-            "0 0 0\n0 0 1\n0 1 0\n0 -1 1 -1 1\ninf\n",
-            5,
-            "distance is inf",
-        ),
+        ("0 0 0\n0 0 1\n0 0 0\n0 -1 1 -1 1 1\n", 3, "up vector is (0, 0, 0)"),
+        ("0 0 0\n0 0 1\n0 0 -3\n0 -1 1 -1 1 1\n", 3, "parallel to the gaze"),
+        ("0 0 0\n0 0 1\n0 1 0\n-0.5 -1 1 -1 1 1\n", 4, "aperture is negative"),
+        ("0 0 0\n0 0 1\n0 1 0\n0\n1 1 -1 1 1\n", 5, "left and right are equal"),
+        ("0 0 0\n0 0 1\n0 1 0\n0\n-1 1 2 2 1\n", 5, "bottom and top are equal"),
+        ("0 0 0\n0 0 1\n0 1 0\n0 -1 1 -1 1\ninf\n", 5, "distance is inf"),
         ("0 NaN 0\n0 0 1\n0 1 0\n0 -1 1 -1 1 1\n", 1, "eye y is NaN"),
     ];
     for (text, line, needle) in cases {
@@ -810,12 +585,7 @@ fn missing_view_file() {
     let fx = Fixture::new("missing_view_file");
     let path = fx.dir.join("none.view");
     let err = read_view_file(&path).unwrap_err();
-    assert_error(
-        &err,
-        &path,
-        None,
-        &["cannot read", "No such file or directory"],
-    );
+    assert_error(&err, &path, None, &["cannot read", "No such file or directory"]);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -842,12 +612,7 @@ fn light_with_6_numbers() {
 fn light_with_4_numbers() {
     let path = Path::new("four.light");
     let err = parse_light("1 2 3\n4\n\n", path).unwrap_err();
-    assert_error(
-        &err,
-        path,
-        Some(2),
-        &["found 4 numbers", "3 (position) or 6"],
-    );
+    assert_error(&err, path, Some(2), &["found 4 numbers", "3 (position) or 6"]);
     let err = parse_light("1 2 3 4 5 6\n7\n", path).unwrap_err();
     assert_error(&err, path, Some(2), &["found 7 numbers"]);
     let err = parse_light("1 2\n", path).unwrap_err();
@@ -858,12 +623,7 @@ fn light_with_4_numbers() {
 fn light_with_a_word() {
     let path = Path::new("word.light");
     let err = parse_light("1 2 3\n1 one 1\n", path).unwrap_err();
-    assert_error(
-        &err,
-        path,
-        Some(2),
-        &["`one` is not a number", "intensity green"],
-    );
+    assert_error(&err, path, Some(2), &["`one` is not a number", "intensity green"]);
 }
 
 #[test]

@@ -47,16 +47,14 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
         ..Default::default()
     };
     let libraries = &prepared.libraries;
-    let (models, materials) =
-        tobj::load_obj_buf(&mut prepared.text.as_bytes(), &options, |name: &Path| {
-            name.to_str()
-                .and_then(|s| s.parse::<usize>().ok())
-                .and_then(|k| libraries.get(k).cloned())
-                .unwrap_or(Err(tobj::LoadError::OpenFileFailed))
-        })
-        .map_err(|e| SceneError::new(path, None, format!("the OBJ parser failed: {e}")))?;
-    let materials = materials
-        .map_err(|e| SceneError::new(path, None, format!("the MTL parser failed: {e}")))?;
+    let (models, materials) = tobj::load_obj_buf(&mut prepared.text.as_bytes(), &options, |name: &Path| {
+        name.to_str()
+            .and_then(|s| s.parse::<usize>().ok())
+            .and_then(|k| libraries.get(k).cloned())
+            .unwrap_or(Err(tobj::LoadError::OpenFileFailed))
+    })
+    .map_err(|e| SceneError::new(path, None, format!("the OBJ parser failed: {e}")))?;
+    let materials = materials.map_err(|e| SceneError::new(path, None, format!("the MTL parser failed: {e}")))?;
     let materials: Vec<Material> = materials.into_iter().map(convert_material).collect();
     let default_id = materials.len();
 
@@ -64,10 +62,7 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
     let mut degenerate = 0;
     for model in &models {
         let mesh = &model.mesh;
-        let material = mesh
-            .material_id
-            .filter(|&id| id < default_id)
-            .unwrap_or(default_id) as u32;
+        let material = mesh.material_id.filter(|&id| id < default_id).unwrap_or(default_id) as u32;
         let vertex_count = mesh.positions.len() / 3;
         let has_uv = !mesh.texcoords.is_empty() && mesh.texcoords.len() / 2 == vertex_count;
         let has_n = !mesh.normals.is_empty() && mesh.normals.len() / 3 == vertex_count;
@@ -85,28 +80,14 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
                 model.name
             ));
         }
-        let internal = || {
-            SceneError::new(
-                path,
-                None,
-                "internal error: the OBJ parser returned a bad index",
-            )
-        };
+        let internal = || SceneError::new(path, None, "internal error: the OBJ parser returned a bad index");
         let get3 = |data: &[f32], i: u32| -> Option<Vec3> {
             let i = i as usize * 3;
-            Some(Vec3::new(
-                *data.get(i)?,
-                *data.get(i + 1)?,
-                *data.get(i + 2)?,
-            ))
+            Some(Vec3::new(*data.get(i)?, *data.get(i + 1)?, *data.get(i + 2)?))
         };
         let get_uv = |i: u32| -> Option<Vec3> {
             let i = i as usize * 2;
-            Some(Vec3::new(
-                *mesh.texcoords.get(i)?,
-                *mesh.texcoords.get(i + 1)?,
-                0.0,
-            ))
+            Some(Vec3::new(*mesh.texcoords.get(i)?, *mesh.texcoords.get(i + 1)?, 0.0))
         };
         for face in mesh.indices.chunks_exact(3) {
             let mut p = [Vec3::ZERO; 3];
@@ -126,12 +107,7 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
                 degenerate += 1;
                 continue;
             }
-            triangles.push(SceneTriangle {
-                p,
-                n: has_n.then_some(n),
-                uv: has_uv.then_some(uv),
-                material,
-            });
+            triangles.push(SceneTriangle { p, n: has_n.then_some(n), uv: has_uv.then_some(uv), material });
         }
     }
 
@@ -147,19 +123,10 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
             1 => " (its only triangle is degenerate)".to_string(),
             n => format!(" (all {n} are degenerate)"),
         };
-        return Err(SceneError::new(
-            path,
-            None,
-            format!("the model has no triangles{detail}"),
-        ));
+        return Err(SceneError::new(path, None, format!("the model has no triangles{detail}")));
     }
 
-    Ok(ObjModel {
-        triangles,
-        materials,
-        degenerate_triangles: degenerate,
-        warnings,
-    })
+    Ok(ObjModel { triangles, materials, degenerate_triangles: degenerate, warnings })
 }
 
 fn convert_material(m: tobj::Material) -> Material {
@@ -197,36 +164,19 @@ fn rest_after_keyword<'a>(line: &'a str, keyword: &str) -> &'a str {
 }
 
 /// Parses every token as an `f32`, naming the first one that is not a number.
-fn parse_floats(
-    tokens: &[&str],
-    path: &Path,
-    line: usize,
-    what: &str,
-) -> Result<Vec<f32>, SceneError> {
+fn parse_floats(tokens: &[&str], path: &Path, line: usize, what: &str) -> Result<Vec<f32>, SceneError> {
     tokens
         .iter()
         .map(|t| {
-            t.parse::<f32>().map_err(|_| {
-                SceneError::new(path, Some(line), format!("{what}: `{t}` is not a number"))
-            })
+            t.parse::<f32>().map_err(|_| SceneError::new(path, Some(line), format!("{what}: `{t}` is not a number")))
         })
         .collect()
 }
 
 /// Errors unless every value is finite.
-fn check_finite(
-    values: &[f32],
-    tokens: &[&str],
-    path: &Path,
-    line: usize,
-    what: &str,
-) -> Result<(), SceneError> {
+fn check_finite(values: &[f32], tokens: &[&str], path: &Path, line: usize, what: &str) -> Result<(), SceneError> {
     match values.iter().zip(tokens).find(|(v, _)| !v.is_finite()) {
-        Some((_, t)) => Err(SceneError::new(
-            path,
-            Some(line),
-            format!("{what}: non-finite coordinate `{t}`"),
-        )),
+        Some((_, t)) => Err(SceneError::new(path, Some(line), format!("{what}: non-finite coordinate `{t}`"))),
         None => Ok(()),
     }
 }
@@ -268,10 +218,7 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
                         return Err(err(format!("{what}: the weight w is 0")));
                     }
                     if values[..3].iter().any(|c| !(c / w).is_finite()) {
-                        return Err(err(format!(
-                            "{what}: non-finite coordinate after dividing by w = {}",
-                            args[3]
-                        )));
+                        return Err(err(format!("{what}: non-finite coordinate after dividing by w = {}", args[3])));
                     }
                 }
                 positions += 1;
@@ -281,10 +228,7 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
                 let what = "texture coordinate (vt)";
                 let values = parse_floats(args, path, line_no, what)?;
                 if !(1..=3).contains(&values.len()) {
-                    return Err(err(format!(
-                        "{what} needs 1 to 3 numbers (u [v [w]]), found {}",
-                        values.len()
-                    )));
+                    return Err(err(format!("{what} needs 1 to 3 numbers (u [v [w]]), found {}", values.len())));
                 }
                 check_finite(&values, args, path, line_no, what)?;
                 texcoords += 1;
@@ -294,10 +238,7 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
                 let what = "normal (vn)";
                 let values = parse_floats(args, path, line_no, what)?;
                 if values.len() != 3 {
-                    return Err(err(format!(
-                        "{what} needs 3 numbers, found {}",
-                        values.len()
-                    )));
+                    return Err(err(format!("{what} needs 3 numbers, found {}", values.len())));
                 }
                 check_finite(&values, args, path, line_no, what)?;
                 normals += 1;
@@ -305,10 +246,7 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
             }
             "f" => {
                 if args.len() < 3 {
-                    return Err(err(format!(
-                        "a face (f) needs at least 3 vertices, found {}",
-                        args.len()
-                    )));
+                    return Err(err(format!("a face (f) needs at least 3 vertices, found {}", args.len())));
                 }
                 let counts = [positions, texcoords, normals];
                 let mut refs = Vec::with_capacity(args.len());
@@ -349,20 +287,13 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
                 }
                 // A single name may contain spaces; otherwise the names are separated by
                 // whitespace.
-                let names: Vec<&str> = if dir.join(rest).is_file() {
-                    vec![rest]
-                } else {
-                    rest.split_whitespace().collect()
-                };
+                let names: Vec<&str> =
+                    if dir.join(rest).is_file() { vec![rest] } else { rest.split_whitespace().collect() };
                 let mut combined = String::new();
                 for name in names {
                     let mtl_path = dir.join(name);
-                    let bytes = std::fs::read(&mtl_path).map_err(|e| {
-                        err(format!(
-                            "cannot read material library {}: {e}",
-                            mtl_path.display()
-                        ))
-                    })?;
+                    let bytes = std::fs::read(&mtl_path)
+                        .map_err(|e| err(format!("cannot read material library {}: {e}", mtl_path.display())))?;
                     let mtl_text = decode_text(bytes, &mtl_path)?;
                     let (normalised, names) = prepare_mtl(&mtl_text, &mtl_path)?;
                     known_materials.extend(names);
@@ -400,27 +331,18 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
             if ignored_elements == 1 { "" } else { "s" }
         ));
     }
-    Ok(PreparedObj {
-        text: out,
-        libraries,
-        warnings,
-    })
+    Ok(PreparedObj { text: out, libraries, warnings })
 }
 
 /// Parses one `v`, `v/vt`, `v//vn` or `v/vt/vn` reference of a face, given how many
 /// positions, texture coordinates and normals are defined so far. Returns absolute 1-based
 /// indices.
 fn parse_face_vertex(token: &str, counts: [usize; 3]) -> Result<[Option<usize>; 3], String> {
-    const KINDS: [(&str, &str); 3] = [
-        ("vertex", "vertices (v)"),
-        ("texture coordinate", "texture coordinates (vt)"),
-        ("normal", "normals (vn)"),
-    ];
+    const KINDS: [(&str, &str); 3] =
+        [("vertex", "vertices (v)"), ("texture coordinate", "texture coordinates (vt)"), ("normal", "normals (vn)")];
     let parts: Vec<&str> = token.split('/').collect();
     if parts.len() > 3 {
-        return Err(format!(
-            "face vertex `{token}` has more than 3 parts (v/vt/vn)"
-        ));
+        return Err(format!("face vertex `{token}` has more than 3 parts (v/vt/vn)"));
     }
     let mut out = [None; 3];
     for (k, part) in parts.iter().enumerate() {
@@ -431,21 +353,15 @@ fn parse_face_vertex(token: &str, counts: [usize; 3]) -> Result<[Option<usize>; 
             }
             continue;
         }
-        let index: i64 = part.parse().map_err(|_| {
-            format!("face vertex `{token}`: {kind} index `{part}` is not an integer")
-        })?;
+        let index: i64 =
+            part.parse().map_err(|_| format!("face vertex `{token}`: {kind} index `{part}` is not an integer"))?;
         let count = counts[k];
         let absolute = if index == 0 {
-            return Err(format!(
-                "face vertex `{token}`: {kind} index 0 is invalid (OBJ indices start at 1)"
-            ));
+            return Err(format!("face vertex `{token}`: {kind} index 0 is invalid (OBJ indices start at 1)"));
         } else if index > 0 {
             usize::try_from(index).ok().filter(|&i| i <= count)
         } else {
-            usize::try_from(index.unsigned_abs())
-                .ok()
-                .filter(|&back| back <= count)
-                .map(|back| count - back + 1)
+            usize::try_from(index.unsigned_abs()).ok().filter(|&back| back <= count).map(|back| count - back + 1)
         };
         match absolute {
             Some(i) => out[k] = Some(i),
@@ -476,11 +392,7 @@ fn prepare_mtl(text: &str, path: &Path) -> Result<(String, Vec<String>), SceneEr
         let err = |msg: String| SceneError::new(path, Some(line_no), msg);
         let in_material = !names.is_empty();
         let needs_material = || {
-            if in_material {
-                Ok(())
-            } else {
-                Err(err(format!("{keyword} before any newmtl")))
-            }
+            if in_material { Ok(()) } else { Err(err(format!("{keyword} before any newmtl"))) }
         };
         match keyword {
             "newmtl" => {
@@ -538,10 +450,7 @@ fn prepare_mtl(text: &str, path: &Path) -> Result<(String, Vec<String>), SceneEr
                         let _ = writeln!(out, "illum {v}");
                     }
                     None => {
-                        return Err(err(format!(
-                            "illum needs one integer from 0 to 10, found `{}`",
-                            args.join(" ")
-                        )));
+                        return Err(err(format!("illum needs one integer from 0 to 10, found `{}`", args.join(" "))));
                     }
                 }
             }

@@ -37,8 +37,8 @@ struct Number {
 
 /// Reads the text of a scene file, turning I/O and encoding errors into [`SceneError`]s.
 pub(super) fn read_text(path: &Path) -> Result<String, SceneError> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| SceneError::new(path, None, format!("cannot read {}: {e}", path.display())))?;
+    let bytes =
+        std::fs::read(path).map_err(|e| SceneError::new(path, None, format!("cannot read {}: {e}", path.display())))?;
     decode_text(bytes, path)
 }
 
@@ -66,11 +66,7 @@ fn strip_comment(line: &str) -> &str {
 
 /// Splits `text` into numbers. `what` names the values for a message about a bad token
 /// (given the index of the number being read).
-fn numbers(
-    text: &str,
-    path: &Path,
-    what: impl Fn(usize) -> String,
-) -> Result<(Vec<Number>, usize), SceneError> {
+fn numbers(text: &str, path: &Path, what: impl Fn(usize) -> String) -> Result<(Vec<Number>, usize), SceneError> {
     let mut out = Vec::new();
     let mut last_line = 1;
     for (i, line) in text.lines().enumerate() {
@@ -84,10 +80,7 @@ fn numbers(
                     format!("`{token}` is not a number (expected {})", what(out.len())),
                 )
             })?;
-            out.push(Number {
-                value,
-                line: line_no,
-            });
+            out.push(Number { value, line: line_no });
         }
     }
     Ok((out, last_line))
@@ -97,11 +90,7 @@ fn check_finite(n: &Number, name: &str, path: &Path) -> Result<(), SceneError> {
     if n.value.is_finite() {
         Ok(())
     } else {
-        Err(SceneError::new(
-            path,
-            Some(n.line),
-            format!("{name} is {}; it must be a finite number", n.value),
-        ))
+        Err(SceneError::new(path, Some(n.line), format!("{name} is {}; it must be a finite number", n.value)))
     }
 }
 
@@ -111,13 +100,7 @@ fn check_finite(n: &Number, name: &str, path: &Path) -> Result<(), SceneError> {
 /// The gaze is a direction, not a look-at point. Gaze and up are returned as written (not
 /// normalised).
 pub fn parse_view(text: &str, path: &Path) -> Result<View, SceneError> {
-    let field = |i: usize| {
-        VIEW_FIELDS
-            .get(i)
-            .copied()
-            .unwrap_or("nothing more")
-            .to_string()
-    };
+    let field = |i: usize| VIEW_FIELDS.get(i).copied().unwrap_or("nothing more").to_string();
     let (nums, last_line) = numbers(text, path, field)?;
 
     if nums.len() < VIEW_FIELDS.len() {
@@ -137,11 +120,7 @@ pub fn parse_view(text: &str, path: &Path) -> Result<View, SceneError> {
         return Err(SceneError::new(
             path,
             Some(extra.line),
-            format!(
-                "found {} numbers but a view file has exactly 15; the 16th is {}",
-                nums.len(),
-                extra.value
-            ),
+            format!("found {} numbers but a view file has exactly 15; the 16th is {}", nums.len(), extra.value),
         ));
     }
     for (n, name) in nums.iter().zip(VIEW_FIELDS) {
@@ -163,16 +142,10 @@ pub fn parse_view(text: &str, path: &Path) -> Result<View, SceneError> {
     };
 
     if view.gaze == Vec3::ZERO {
-        return err(
-            3,
-            "the gaze direction is (0, 0, 0); it must be a non-zero vector",
-        );
+        return err(3, "the gaze direction is (0, 0, 0); it must be a non-zero vector");
     }
     if view.up == Vec3::ZERO {
-        return err(
-            6,
-            "the up vector is (0, 0, 0); it must be a non-zero vector",
-        );
+        return err(6, "the up vector is (0, 0, 0); it must be a non-zero vector");
     }
     // Work in f64 so that large but finite vectors cannot overflow.
     let g = view.gaze.as_dvec3();
@@ -184,16 +157,10 @@ pub fn parse_view(text: &str, path: &Path) -> Result<View, SceneError> {
         return err(9, "the aperture is negative");
     }
     if view.left == view.right {
-        return err(
-            10,
-            "left and right are equal: the image would have no width",
-        );
+        return err(10, "left and right are equal: the image would have no width");
     }
     if view.bottom == view.top {
-        return err(
-            12,
-            "bottom and top are equal: the image would have no height",
-        );
+        return err(12, "bottom and top are equal: the image would have no height");
     }
     if view.distance <= 0.0 {
         return err(14, "the image plane distance must be greater than 0");
@@ -209,14 +176,8 @@ pub fn read_view_file(path: &Path) -> Result<View, SceneError> {
 /// Parses the text of a `.light` file: a position (3 numbers, as in TRaX), optionally
 /// followed by an RGB intensity (3 numbers; (1, 1, 1) when absent).
 pub fn parse_light(text: &str, path: &Path) -> Result<PointLight, SceneError> {
-    const FIELDS: [&str; 6] = [
-        "position x",
-        "position y",
-        "position z",
-        "intensity red",
-        "intensity green",
-        "intensity blue",
-    ];
+    const FIELDS: [&str; 6] =
+        ["position x", "position y", "position z", "intensity red", "intensity green", "intensity blue"];
     let field = |i: usize| FIELDS.get(i).copied().unwrap_or("nothing more").to_string();
     let (nums, last_line) = numbers(text, path, field)?;
 
@@ -224,10 +185,7 @@ pub fn parse_light(text: &str, path: &Path) -> Result<PointLight, SceneError> {
         return Err(SceneError::new(
             path,
             Some(extra.line),
-            format!(
-                "found {} numbers but a light file has 3 (position) or 6 (position and intensity)",
-                nums.len()
-            ),
+            format!("found {} numbers but a light file has 3 (position) or 6 (position and intensity)", nums.len()),
         ));
     }
     if nums.len() != 3 && nums.len() != 6 {
@@ -235,10 +193,7 @@ pub fn parse_light(text: &str, path: &Path) -> Result<PointLight, SceneError> {
         return Err(SceneError::new(
             path,
             Some(line),
-            format!(
-                "found {} numbers but a light file has 3 (position) or 6 (position and intensity)",
-                nums.len()
-            ),
+            format!("found {} numbers but a light file has 3 (position) or 6 (position and intensity)", nums.len()),
         ));
     }
     for (n, name) in nums.iter().zip(FIELDS) {
@@ -259,10 +214,7 @@ pub fn parse_light(text: &str, path: &Path) -> Result<PointLight, SceneError> {
     } else {
         Vec3::ONE
     };
-    Ok(PointLight {
-        position,
-        intensity,
-    })
+    Ok(PointLight { position, intensity })
 }
 
 /// Reads and parses a `.light` file (see [`parse_light`]).

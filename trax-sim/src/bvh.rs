@@ -1,0 +1,301 @@
+//! The BVH: built by `obvhs`, flattened into TRaX's 8-word node format, traversed with loads.
+//!
+//! **Node format** (simtrax `BVH.cc`): words 0-2 box min, 3-5 box max plus 0.001 ("don't allow
+//! 2d boxes"), word 6 `-1` for an interior node or the triangle count of a leaf, word 7 the
+//! interior node's left-child *index* (the right child is the next node; address =
+//! `start_scene + 8·index`) or the leaf's *absolute address* of its first triangle (the
+//! leaf's triangles follow contiguously, 11 words apart). The root is node 0 and children are
+//! allocated in pairs in depth-first pre-order, as TRaX does.
+//!
+//! **Build**: `obvhs` BVH2 with its `medium_build` preset (PLOC with reinsertion, up to 8
+//! triangles a leaf), serial (the crate's `parallel` feature is off), so the same triangles
+//! always give the same layout.
+//!
+//! **Traversal** ([`intersect`], [`occluded`]) reads every node and triangle through the
+//! thread context's loads, so each access is counted, as a TRaX kernel's would be.
+
+use std::time::Duration;
+
+use glam::{Vec3, Vec3A};
+use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Triangle};
+
+use crate::context::ThreadContext;
+use crate::memory::RegionKind;
+use crate::ray::{Hit, Ray};
+
+pub const NODE_WORDS: usize = 8;
+pub const TRIANGLE_WORDS: usize = 11;
+/// The deepest BVH the traversal stack can hold.
+pub const MAX_DEPTH: usize = 64;
+
+/// A flattened node, before addresses are known.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatNode {
+    pub min: Vec3,
+    pub max: Vec3,
+    pub kind: NodeKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeKind {
+    /// Children at `left` and `left + 1`.
+    Interior { left: u32 },
+    /// Triangles `first..first + count` of [`FlatBvh::order`].
+    Leaf { first: u32, count: u32 },
+}
+
+/// A BVH in TRaX order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlatBvh {
+    pub nodes: Vec<FlatNode>,
+    /// `order[k]` is the input index of the k-th triangle in BVH (leaf) order.
+    pub order: Vec<u32>,
+    /// Number of levels (1 for a root leaf).
+    pub depth: usize,
+}
+
+/// Builds the BVH of `triangles` (at least one). Boxes are the exact bounds of the f32
+/// vertices, without padding (the memory image adds TRaX's 0.001).
+pub fn build(triangles: &[[Vec3; 3]]) -> FlatBvh {
+    assert!(!triangles.is_empty(), "a BVH needs at least one triangle");
+    let tris: Vec<Triangle> = triangles
+        .iter()
+        .map(|t| Triangle { v0: Vec3A::from(t[0]), v1: Vec3A::from(t[1]), v2: Vec3A::from(t[2]) })
+        .collect();
+    let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+
+    let mut nodes: Vec<FlatNode> =
+        vec![FlatNode { min: Vec3::ZERO, max: Vec3::ZERO, kind: NodeKind::Leaf { first: 0, count: 0 } }];
+    let mut order = Vec::with_capacity(triangles.len());
+    let mut depth = 0;
+    // (source node, destination index, level): explicit stack, left subtree before right.
+    let mut stack = vec![(0usize, 0usize, 1usize)];
+    while let Some((src, dst, level)) = stack.pop() {
+        depth = depth.max(level);
+        let node = &bvh.nodes[src];
+        if node.prim_count > 0 {
+            let first = order.len() as u32;
+            let range = node.first_index as usize..(node.first_index + node.prim_count) as usize;
+            order.extend(range.map(|k| bvh.primitive_indices[k]));
+            nodes[dst].kind = NodeKind::Leaf { first, count: node.prim_count };
+        } else {
+            let left = nodes.len();
+            nodes.push(nodes[0]);
+            nodes.push(nodes[0]);
+            nodes[dst].kind = NodeKind::Interior { left: left as u32 };
+            let child = node.first_index as usize;
+            stack.push((child + 1, left + 1, level + 1));
+            stack.push((child, left, level + 1));
+        }
+    }
+    // Exact boxes, children before parents: every child has a larger index than its parent.
+    for k in (0..nodes.len()).rev() {
+        let (min, max) = match nodes[k].kind {
+            NodeKind::Leaf { first, count } => (first..first + count)
+                .flat_map(|s| triangles[order[s as usize] as usize])
+                .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(p), hi.max(p))),
+            NodeKind::Interior { left } => {
+                let (a, b) = (nodes[left as usize], nodes[left as usize + 1]);
+                (a.min.min(b.min), a.max.max(b.max))
+            }
+        };
+        nodes[k].min = min;
+        nodes[k].max = max;
+    }
+    FlatBvh { nodes, order, depth }
+}
+
+impl FlatBvh {
+    /// The node's 8 TRaX words, given where the triangles start in memory.
+    pub fn node_words(&self, k: usize, start_triangles: u32) -> [u32; NODE_WORDS] {
+        let n = &self.nodes[k];
+        let max = n.max + Vec3::splat(0.001);
+        let (w6, w7) = match n.kind {
+            NodeKind::Interior { left } => (-1i32 as u32, left),
+            NodeKind::Leaf { first, count } => (count, start_triangles + TRIANGLE_WORDS as u32 * first),
+        };
+        [
+            n.min.x.to_bits(),
+            n.min.y.to_bits(),
+            n.min.z.to_bits(),
+            max.x.to_bits(),
+            max.y.to_bits(),
+            max.z.to_bits(),
+            w6,
+            w7,
+        ]
+    }
+
+    /// Nodes in each node's subtree, itself included (TRaX's subtree sizes).
+    pub fn subtree_sizes(&self) -> Vec<u32> {
+        let mut sizes = vec![1u32; self.nodes.len()];
+        for k in (0..self.nodes.len()).rev() {
+            if let NodeKind::Interior { left } = self.nodes[k].kind {
+                sizes[k] += sizes[left as usize] + sizes[left as usize + 1];
+            }
+        }
+        sizes
+    }
+}
+
+/// Möller-Trumbore ray-triangle test. Returns `(t, b1, b2)` for a hit with
+/// `t_min < t < t_max`. Used by the traversal and by the brute-force reference alike.
+///
+/// The arithmetic is done in f64 and rounded to f32 at the end: in f32, a ray grazing a
+/// triangle gets a `t` whose error puts the hit point outside the triangle's bounding box,
+/// and then a BVH and a brute-force loop disagree. In f64 the hit point stays within a few
+/// f32 ulps of the exact one, which the conservative box test covers.
+#[inline]
+pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
+    let (p0, o, d) = (p0.as_dvec3(), ray.origin.as_dvec3(), ray.dir.as_dvec3());
+    let e1 = p1.as_dvec3() - p0;
+    let e2 = p2.as_dvec3() - p0;
+    let pvec = d.cross(e2);
+    let det = e1.dot(pvec);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let tvec = o - p0;
+    let b1 = tvec.dot(pvec) * inv_det;
+    if !(0.0..=1.0).contains(&b1) {
+        return None;
+    }
+    let qvec = tvec.cross(e1);
+    let b2 = d.dot(qvec) * inv_det;
+    if b2 < 0.0 || b1 + b2 > 1.0 {
+        return None;
+    }
+    let t = (e2.dot(qvec) * inv_det) as f32;
+    (t > ray.t_min && t < t_max).then_some((t, b1 as f32, b2 as f32))
+}
+
+/// Per-ray constants of the slab test.
+struct SlabRay {
+    origin: Vec3,
+    inv_dir: Vec3,
+}
+
+/// 1 + 2·gamma(3) for f32 (PBRT's bound on the rounding of the slab test).
+const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+impl SlabRay {
+    fn new(ray: &Ray) -> Self {
+        SlabRay { origin: ray.origin, inv_dir: ray.dir.recip() }
+    }
+
+    /// Whether the ray meets the box within `[t_min, t_max]`, conservatively: the box is grown
+    /// by a relative 2^-16 of its coordinates so a triangle test can never hit outside it.
+    #[inline]
+    fn hits(&self, min: Vec3, max: Vec3, t_min: f32, t_max: f32) -> bool {
+        let pad = min.abs().max(max.abs()) * (1.0 / 65536.0);
+        let mut t0 = (min - pad - self.origin) * self.inv_dir;
+        let mut t1 = (max + pad - self.origin) * self.inv_dir;
+        // 0 * inf: the origin lies on a slab plane of an axis the ray does not move along;
+        // it is inside that slab for every t.
+        for a in 0..3 {
+            if t0[a].is_nan() {
+                t0[a] = f32::NEG_INFINITY;
+            }
+            if t1[a].is_nan() {
+                t1[a] = f32::INFINITY;
+            }
+        }
+        let near = t0.min(t1).max_element();
+        let far = t0.max(t1).min_element() * SLAB_SLACK;
+        near <= far && far >= t_min && near <= t_max
+    }
+}
+
+#[inline]
+fn vec3(w: &[u32]) -> Vec3 {
+    Vec3::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
+}
+
+/// Walks the tree; `on_triangle` gets each triangle of each reached leaf and the current
+/// `t_max`, returns the new `t_max` and whether to stop.
+#[inline]
+fn traverse(
+    ctx: &mut ThreadContext<'_>,
+    ray: &Ray,
+    mut on_triangle: impl FnMut(&Ray, u32, &[u32; TRIANGLE_WORDS], f32) -> (f32, bool),
+) {
+    ctx.stats.rays.add(ray.kind);
+    let slab = SlabRay::new(ray);
+    let start = ctx.loadi(0, 8) as i64;
+    let mut t_max = ray.t_max;
+    let mut stack = [0u32; MAX_DEPTH + 1];
+    let mut top = 1usize; // stack[0] = root index 0
+    while top > 0 {
+        top -= 1;
+        let index = stack[top];
+        let Some(node) = ctx.load_record::<NODE_WORDS>(start + NODE_WORDS as i64 * index as i64, RegionKind::BvhNodes)
+        else {
+            return;
+        };
+        ctx.stats.bvh_nodes_visited += 1;
+        if !slab.hits(vec3(&node[0..3]), vec3(&node[3..6]), ray.t_min, t_max) {
+            continue;
+        }
+        if node[6] as i32 == -1 {
+            if top + 2 > stack.len() {
+                ctx.fail_traversal(index);
+                return;
+            }
+            stack[top] = node[7] + 1;
+            stack[top + 1] = node[7];
+            top += 2;
+        } else {
+            for k in 0..node[6] as i64 {
+                let addr = node[7] as i64 + TRIANGLE_WORDS as i64 * k;
+                let Some(tri) = ctx.load_record::<TRIANGLE_WORDS>(addr, RegionKind::Triangles) else {
+                    return;
+                };
+                ctx.stats.triangle_tests += 1;
+                let (t, stop) = on_triangle(ray, addr as u32, &tri, t_max);
+                t_max = t;
+                if stop {
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// The closest hit along `ray`, or `None`. Ties in `t` go to the lower triangle index, so the
+/// answer does not depend on the order in which leaves are visited.
+pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    traverse(ctx, ray, |ray, addr, tri, t_max| {
+        let (p0, p1, p2) = (vec3(&tri[0..3]), vec3(&tri[3..6]), vec3(&tri[6..9]));
+        // Accept t == t_max too, so that the tie rule below can see equal hits.
+        let limit = if best.is_some() { f32::from_bits(t_max.to_bits() + 1) } else { t_max };
+        if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, limit) {
+            let candidate = Hit {
+                t,
+                triangle: tri[9],
+                triangle_address: addr,
+                material: tri[10],
+                normal: (p1 - p0).cross(p2 - p0).normalize_or_zero(),
+                b1,
+                b2,
+            };
+            match best {
+                Some(b) if b.t < t || (b.t == t && b.triangle <= candidate.triangle) => {}
+                _ => best = Some(candidate),
+            }
+        }
+        (best.map_or(t_max, |b| b.t), false)
+    });
+    best
+}
+
+/// Whether anything blocks `ray` between `t_min` and `t_max` (a shadow ray). Stops at the first hit.
+pub fn occluded(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
+    let mut blocked = false;
+    traverse(ctx, ray, |ray, _, tri, t_max| {
+        blocked = intersect_triangle(ray, vec3(&tri[0..3]), vec3(&tri[3..6]), vec3(&tri[6..9]), t_max).is_some();
+        (t_max, blocked)
+    });
+    blocked
+}

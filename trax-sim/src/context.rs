@@ -1,0 +1,408 @@
+//! What a kernel sees: one simulated hardware thread shading one pixel.
+//!
+//! The intrinsics keep their TRaX names and signatures (`loadf(base, offset)`, `trax_rand()`,
+//! `atomicinc(reg)`, ...). The typed views ([`ThreadContext::camera`], [`ThreadContext::bvh`],
+//! [`ThreadContext::image`], [`ThreadContext::material`]) are built on those loads and stores,
+//! so everything a kernel reads from the scene is counted.
+//!
+//! An access outside memory does not panic: it records a [`MemoryFault`] (the first one a
+//! pixel makes), returns 0, and the runner stops the render with that error.
+
+use std::fmt::Write as _;
+
+use glam::Vec3;
+
+use crate::bvh;
+use crate::camera;
+use crate::layout::{self, header};
+use crate::machine::Machine;
+use crate::memory::{AccessKind, MemoryFault, RegionKind};
+use crate::ray::{Hit, Ray, RayKind};
+use crate::rng::TraxRng;
+use crate::stats::Stats;
+
+/// A pixel: row `i` (0 at the bottom of the image), column `j`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Pixel {
+    pub i: u32,
+    pub j: u32,
+}
+
+/// Where a simulated hardware thread sits on the chip.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct HardwareThread {
+    /// Index inside its TM (`trax_getid(1)`).
+    pub thread: u32,
+    /// Globally unique TM index (`trax_getid(2)`).
+    pub core: u32,
+    /// L2 group (`trax_getid(3)`).
+    pub l2: u32,
+}
+
+/// Why a pixel's run went wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum KernelFault {
+    Memory(MemoryFault),
+    /// The BVH at the given node is deeper than the traversal stack.
+    TraversalStack {
+        pixel: (u32, u32),
+        node: u32,
+    },
+}
+
+/// The state of one simulated thread while it shades one pixel.
+pub struct ThreadContext<'m> {
+    machine: &'m Machine,
+    pixel: Pixel,
+    hw: HardwareThread,
+    rng: TraxRng,
+    pub(crate) stats: Stats,
+    pub(crate) fault: Option<KernelFault>,
+    pub(crate) output: String,
+}
+
+impl<'m> ThreadContext<'m> {
+    pub(crate) fn new(machine: &'m Machine, pixel: Pixel, hw: HardwareThread, seed: u64) -> Self {
+        let index = pixel.i as u64 * machine.width() as u64 + pixel.j as u64;
+        ThreadContext {
+            machine,
+            pixel,
+            hw,
+            rng: TraxRng::for_pixel(seed, index),
+            stats: Stats::default(),
+            fault: None,
+            output: String::new(),
+        }
+    }
+
+    /// The pixel this thread is shading.
+    pub fn pixel(&self) -> Pixel {
+        self.pixel
+    }
+
+    /// The first fault this pixel made, if any.
+    pub fn fault(&self) -> Option<&KernelFault> {
+        self.fault.as_ref()
+    }
+
+    fn fail(&mut self, access: AccessKind, address: i64) {
+        if self.fault.is_none() {
+            let memory = self.machine.memory();
+            self.fault = Some(KernelFault::Memory(MemoryFault {
+                pixel: (self.pixel.i, self.pixel.j),
+                access,
+                address,
+                memory_words: memory.len(),
+                nearest: self.machine.regions().nearest(address),
+            }));
+        }
+    }
+
+    pub(crate) fn fail_traversal(&mut self, node: u32) {
+        if self.fault.is_none() {
+            self.fault = Some(KernelFault::TraversalStack { pixel: (self.pixel.i, self.pixel.j), node });
+        }
+    }
+
+    #[inline]
+    fn load(&mut self, base: i32, offset: i32) -> u32 {
+        let addr = base as i64 + offset as i64;
+        match self.machine.memory().get(addr) {
+            Some(w) => {
+                self.stats.loads.0[self.machine.regions().classify(addr as u32).index()] += 1;
+                w
+            }
+            None => {
+                self.fail(AccessKind::Load, addr);
+                0
+            }
+        }
+    }
+
+    #[inline]
+    fn store(&mut self, value: u32, base: i32, offset: i32) {
+        let addr = base as i64 + offset as i64;
+        if self.machine.memory().set(addr, value) {
+            self.stats.stores.0[self.machine.regions().classify(addr as u32).index()] += 1;
+        } else {
+            self.fail(AccessKind::Store, addr);
+        }
+    }
+
+    /// `N` consecutive words that the caller knows belong to `region` (one record): counted as
+    /// `N` loads. `None` (and a fault) if the record leaves memory.
+    #[inline]
+    pub(crate) fn load_record<const N: usize>(&mut self, addr: i64, region: RegionKind) -> Option<[u32; N]> {
+        match self.machine.memory().get_n::<N>(addr) {
+            Some(words) => {
+                self.stats.loads.0[region.index()] += N as u64;
+                Some(words)
+            }
+            None => {
+                let bad = (addr..addr + N as i64).find(|&a| self.machine.memory().get(a).is_none()).unwrap_or(addr);
+                self.fail(AccessKind::Load, bad);
+                None
+            }
+        }
+    }
+
+    // ---- TRaX intrinsics -------------------------------------------------------------------
+
+    /// `mem[base + offset]` as an int.
+    #[inline]
+    pub fn loadi(&mut self, base: i32, offset: i32) -> i32 {
+        self.load(base, offset) as i32
+    }
+
+    /// `mem[base + offset]` as a float. `loadf(0, 2)` is 1/width.
+    #[inline]
+    pub fn loadf(&mut self, base: i32, offset: i32) -> f32 {
+        f32::from_bits(self.load(base, offset))
+    }
+
+    /// `mem[base + offset] = value`.
+    #[inline]
+    pub fn storei(&mut self, value: i32, base: i32, offset: i32) {
+        self.store(value as u32, base, offset);
+    }
+
+    /// `mem[base + offset] = value`.
+    #[inline]
+    pub fn storef(&mut self, value: f32, base: i32, offset: i32) {
+        self.store(value.to_bits(), base, offset);
+    }
+
+    /// Uniform in [0, 1), from this pixel's stream.
+    #[inline]
+    pub fn trax_rand(&mut self) -> f32 {
+        self.stats.trax_rand_calls += 1;
+        self.rng.next_f32()
+    }
+
+    /// Returns the old value of global register `reg`, then adds 1. Register 0 belongs to the
+    /// runner's pixel loop.
+    pub fn atomicinc(&mut self, reg: i32) -> i32 {
+        self.stats.atomic_ops += 1;
+        self.machine.globals().inc(reg)
+    }
+
+    /// Returns the old value of global register `reg`, then subtracts 1.
+    pub fn atomicdec(&mut self, reg: i32) -> i32 {
+        self.stats.atomic_ops += 1;
+        self.machine.globals().dec(reg)
+    }
+
+    pub fn global_reg_read(&mut self, reg: i32) -> i32 {
+        self.stats.atomic_ops += 1;
+        self.machine.globals().read(reg)
+    }
+
+    pub fn global_reg_set(&mut self, reg: i32, value: i32) {
+        self.stats.atomic_ops += 1;
+        self.machine.globals().set(reg, value)
+    }
+
+    /// `trax_getid(1)`: thread index inside its TM; `2`: TM (core) id; `3`: L2 id.
+    pub fn trax_getid(&self, n: i32) -> i32 {
+        match n {
+            1 => self.hw.thread as i32,
+            2 => self.hw.core as i32,
+            3 => self.hw.l2 as i32,
+            _ => 0,
+        }
+    }
+
+    /// TRaX `printf`, captured: the runner prints it after the render, prefixed by the thread
+    /// and pixel, in pixel order. Use with `format_args!`, or the [`trax_printf!`](crate::trax_printf) macro.
+    pub fn printf(&mut self, args: std::fmt::Arguments<'_>) {
+        self.stats.printf_calls += 1;
+        let _ = write!(
+            self.output,
+            "<Thread: {}.{} pixel ({}, {})> {}",
+            self.hw.core, self.hw.thread, self.pixel.i, self.pixel.j, args
+        );
+        if !self.output.ends_with('\n') {
+            self.output.push('\n');
+        }
+    }
+
+    // ---- Scene views -----------------------------------------------------------------------
+
+    /// Image width (`loadi(0, 1)`).
+    pub fn width(&mut self) -> i32 {
+        self.loadi(0, header::XRES)
+    }
+
+    /// Image height (`loadi(0, 4)`).
+    pub fn height(&mut self) -> i32 {
+        self.loadi(0, header::YRES)
+    }
+
+    /// Samples per pixel (`loadi(0, 17)`, `--num-samples`).
+    pub fn num_samples(&mut self) -> i32 {
+        self.loadi(0, header::NUM_SAMPLES)
+    }
+
+    /// Maximum ray depth (`loadi(0, 16)`, `--ray-depth`).
+    pub fn ray_depth(&mut self) -> i32 {
+        self.loadi(0, header::RAY_DEPTH)
+    }
+
+    /// Self-intersection epsilon (`loadf(0, 18)`, `--epsilon`).
+    pub fn epsilon(&mut self) -> f32 {
+        self.loadf(0, header::EPSILON)
+    }
+
+    /// Reads three consecutive floats.
+    pub fn load_vec3(&mut self, base: i32, offset: i32) -> Vec3 {
+        Vec3::new(self.loadf(base, offset), self.loadf(base, offset + 1), self.loadf(base, offset + 2))
+    }
+
+    /// Background colour (word 11; TRaX hard-codes white).
+    pub fn background(&mut self) -> Vec3 {
+        let bg = self.loadi(0, header::START_BG);
+        self.load_vec3(bg, 0)
+    }
+
+    /// The camera block (word 10).
+    pub fn camera(&mut self) -> CameraView<'_, 'm> {
+        let base = self.loadi(0, header::START_CAMERA);
+        CameraView { ctx: self, base }
+    }
+
+    /// The BVH (word 8) with its triangles.
+    pub fn bvh(&mut self) -> BvhView<'_, 'm> {
+        BvhView { ctx: self }
+    }
+
+    /// The framebuffer (word 7).
+    pub fn image(&mut self) -> ImageView<'_, 'm> {
+        ImageView { ctx: self }
+    }
+
+    /// Material `id`: its 25 TRaX words and its emission.
+    pub fn material(&mut self, id: u32) -> Material {
+        let base = self.loadi(0, header::START_MATLS) + (layout::MATERIAL_WORDS as i32) * id as i32;
+        let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
+        Material {
+            illum: self.loadi(base, 0),
+            ka: self.load_vec3(base, 1),
+            kd: self.load_vec3(base, 4),
+            ks: self.load_vec3(base, 7),
+            ni: self.loadf(base, 16),
+            emission: self.load_vec3(emission, 0),
+        }
+    }
+
+    /// The point light: position (3 words at word 12's address) and, our extension, intensity
+    /// in the next 3 words.
+    pub fn light(&mut self) -> Light {
+        let base = self.loadi(0, header::START_LIGHT);
+        Light { position: self.load_vec3(base, 0), intensity: self.load_vec3(base, 3) }
+    }
+}
+
+/// A material as a kernel reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    pub illum: i32,
+    pub ka: Vec3,
+    pub kd: Vec3,
+    pub ks: Vec3,
+    pub ni: f32,
+    /// Emitted radiance (MTL `Ke`).
+    pub emission: Vec3,
+}
+
+/// The point light as a kernel reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub position: Vec3,
+    pub intensity: Vec3,
+}
+
+/// The camera, read from its block in memory.
+pub struct CameraView<'c, 'm> {
+    ctx: &'c mut ThreadContext<'m>,
+    base: i32,
+}
+
+impl CameraView<'_, '_> {
+    /// The pinhole ray through image-plane point (x, y), each in [-1, 1] (x to the right,
+    /// y up): `origin = eye`, `dir = norm(gaze + U·x + V·y)`.
+    pub fn make_ray(self, x: f32, y: f32) -> Ray {
+        let ctx = self.ctx;
+        ctx.stats.samples += 1;
+        let eye = ctx.load_vec3(self.base, camera::EYE);
+        let gaze = ctx.load_vec3(self.base, camera::GAZE);
+        let u = ctx.load_vec3(self.base, camera::U);
+        let v = ctx.load_vec3(self.base, camera::V);
+        Ray::new(eye, (gaze + u * x + v * y).normalize(), RayKind::Camera)
+    }
+
+    /// The camera's eye point.
+    pub fn eye(self) -> Vec3 {
+        self.ctx.load_vec3(self.base, camera::EYE)
+    }
+}
+
+/// The BVH, traversed with counted loads.
+pub struct BvhView<'c, 'm> {
+    ctx: &'c mut ThreadContext<'m>,
+}
+
+impl BvhView<'_, '_> {
+    /// The closest hit along `ray` in `(ray.t_min, ray.t_max)`.
+    pub fn intersect(self, ray: &Ray) -> Option<Hit> {
+        bvh::intersect(self.ctx, ray)
+    }
+
+    /// Whether anything lies along `ray` in `(ray.t_min, ray.t_max)`.
+    pub fn occluded(self, ray: &Ray) -> bool {
+        bvh::occluded(self.ctx, ray)
+    }
+}
+
+/// The framebuffer: 3 floats a pixel, row 0 at the bottom.
+pub struct ImageView<'c, 'm> {
+    ctx: &'c mut ThreadContext<'m>,
+}
+
+impl ImageView<'_, '_> {
+    /// Writes pixel (i, j)'s colour, unclamped (the PNG writer clamps; the EXR keeps it).
+    pub fn set(self, i: u32, j: u32, color: Vec3) {
+        let ctx = self.ctx;
+        let fb = ctx.loadi(0, header::START_FB);
+        let width = ctx.loadi(0, header::XRES);
+        let at = fb + 3 * (i as i32 * width + j as i32);
+        ctx.storef(color.x, at, 0);
+        ctx.storef(color.y, at, 1);
+        ctx.storef(color.z, at, 2);
+    }
+}
+
+/// `trax_printf!(ctx, "x = {}", x)`: TRaX's `printf`, captured by the runner.
+#[macro_export]
+macro_rules! trax_printf {
+    ($ctx:expr, $($arg:tt)*) => {
+        $ctx.printf(format_args!($($arg)*))
+    };
+}
+
+/// TRaX `min` (FPMIN unit).
+#[inline]
+pub fn min(a: f32, b: f32) -> f32 {
+    a.min(b)
+}
+
+/// TRaX `max` (FPMIN unit).
+#[inline]
+pub fn max(a: f32, b: f32) -> f32 {
+    a.max(b)
+}
+
+/// TRaX `invsqrt`: `1 / sqrt(x)` (FPINV unit).
+#[inline]
+pub fn invsqrt(x: f32) -> f32 {
+    1.0 / x.sqrt()
+}

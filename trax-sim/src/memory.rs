@@ -1,0 +1,348 @@
+//! Word-addressed global memory, shared by every simulated thread.
+//!
+//! TRaX global memory is an array of 32-bit words, each seen as an int, a uint or a float
+//! (simtrax's `FourByte` union), reached only through `loadi`/`loadf`/`storei`/`storef`.
+//! Here each word is an [`AtomicU32`] accessed with relaxed ordering: loads are plain
+//! machine loads (no locks on the load path) and concurrent stores from different pixels
+//! are well defined, as on the hardware.
+
+use std::fmt;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use serde::Serialize;
+
+/// The regions of the TRaX memory image, in the order the loader lays them out.
+/// Loads and stores are counted per region.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegionKind {
+    Header,
+    Framebuffer,
+    ZBuffer,
+    Materials,
+    Emission,
+    BvhNodes,
+    Triangles,
+    TexCoords,
+    VertexNormals,
+    Costs,
+    SubtreeSizes,
+    RotatedFlags,
+    Camera,
+    Background,
+    Light,
+    Permutation,
+    Hammersley,
+    Queue,
+    /// Words inside memory that belong to no region (alignment padding, the word after END).
+    Unassigned,
+}
+
+impl RegionKind {
+    pub const COUNT: usize = 19;
+    pub const ALL: [RegionKind; Self::COUNT] = [
+        RegionKind::Header,
+        RegionKind::Framebuffer,
+        RegionKind::ZBuffer,
+        RegionKind::Materials,
+        RegionKind::Emission,
+        RegionKind::BvhNodes,
+        RegionKind::Triangles,
+        RegionKind::TexCoords,
+        RegionKind::VertexNormals,
+        RegionKind::Costs,
+        RegionKind::SubtreeSizes,
+        RegionKind::RotatedFlags,
+        RegionKind::Camera,
+        RegionKind::Background,
+        RegionKind::Light,
+        RegionKind::Permutation,
+        RegionKind::Hammersley,
+        RegionKind::Queue,
+        RegionKind::Unassigned,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            RegionKind::Header => "header",
+            RegionKind::Framebuffer => "framebuffer",
+            RegionKind::ZBuffer => "z-buffer",
+            RegionKind::Materials => "materials",
+            RegionKind::Emission => "emission",
+            RegionKind::BvhNodes => "BVH nodes",
+            RegionKind::Triangles => "triangles",
+            RegionKind::TexCoords => "texture coordinates",
+            RegionKind::VertexNormals => "vertex normals",
+            RegionKind::Costs => "node costs",
+            RegionKind::SubtreeSizes => "subtree sizes",
+            RegionKind::RotatedFlags => "rotated flags",
+            RegionKind::Camera => "camera",
+            RegionKind::Background => "background",
+            RegionKind::Light => "light",
+            RegionKind::Permutation => "permutation table",
+            RegionKind::Hammersley => "Hammersley points",
+            RegionKind::Queue => "queue head/tail",
+            RegionKind::Unassigned => "unassigned",
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl fmt::Display for RegionKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A half-open range of word addresses `[start, end)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Region {
+    pub kind: RegionKind,
+    pub start: u32,
+    pub end: u32,
+}
+
+impl Region {
+    pub fn len(&self) -> u32 {
+        self.end - self.start
+    }
+    pub fn is_empty(&self) -> bool {
+        self.start == self.end
+    }
+    pub fn contains(&self, addr: u32) -> bool {
+        (self.start..self.end).contains(&addr)
+    }
+}
+
+/// The regions of a memory image, sorted by address and not overlapping.
+#[derive(Clone, Debug, Default)]
+pub struct RegionMap {
+    regions: Vec<Region>,
+}
+
+impl RegionMap {
+    /// Builds the map; empty regions are dropped. Panics (a loader bug, never user input)
+    /// if two regions overlap.
+    pub fn new(mut regions: Vec<Region>) -> Self {
+        regions.retain(|r| !r.is_empty());
+        regions.sort_by_key(|r| r.start);
+        for pair in regions.windows(2) {
+            assert!(pair[0].end <= pair[1].start, "memory regions overlap: {:?} and {:?}", pair[0], pair[1]);
+        }
+        RegionMap { regions }
+    }
+
+    pub fn regions(&self) -> &[Region] {
+        &self.regions
+    }
+
+    pub fn get(&self, kind: RegionKind) -> Option<Region> {
+        self.regions.iter().copied().find(|r| r.kind == kind)
+    }
+
+    /// The region holding `addr`, or [`RegionKind::Unassigned`] for a gap.
+    #[inline]
+    pub fn classify(&self, addr: u32) -> RegionKind {
+        let i = self.regions.partition_point(|r| r.end <= addr);
+        match self.regions.get(i) {
+            Some(r) if r.start <= addr => r.kind,
+            _ => RegionKind::Unassigned,
+        }
+    }
+
+    /// The region whose words lie closest to `addr` (for error messages).
+    pub fn nearest(&self, addr: i64) -> Option<Region> {
+        self.regions.iter().copied().min_by_key(|r| {
+            if addr < r.start as i64 {
+                r.start as i64 - addr
+            } else if addr >= r.end as i64 {
+                addr - r.end as i64 + 1
+            } else {
+                0
+            }
+        })
+    }
+}
+
+/// Global memory: `len` words, all zero at first.
+pub struct Memory {
+    words: Box<[AtomicU32]>,
+}
+
+impl fmt::Debug for Memory {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Memory").field("words", &self.words.len()).finish()
+    }
+}
+
+impl Memory {
+    pub fn new(len: usize) -> Self {
+        Memory { words: (0..len).map(|_| AtomicU32::new(0)).collect() }
+    }
+
+    pub fn len(&self) -> usize {
+        self.words.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.words.is_empty()
+    }
+
+    /// The word at `addr`, or `None` outside memory.
+    #[inline]
+    pub fn get(&self, addr: i64) -> Option<u32> {
+        let i = usize::try_from(addr).ok()?;
+        self.words.get(i).map(|w| w.load(Ordering::Relaxed))
+    }
+
+    /// Writes the word at `addr`; `false` outside memory.
+    #[inline]
+    pub fn set(&self, addr: i64, value: u32) -> bool {
+        match usize::try_from(addr).ok().and_then(|i| self.words.get(i)) {
+            Some(w) => {
+                w.store(value, Ordering::Relaxed);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// `N` consecutive words from `addr`, or `None` if any lies outside memory.
+    #[inline]
+    pub fn get_n<const N: usize>(&self, addr: i64) -> Option<[u32; N]> {
+        let start = usize::try_from(addr).ok()?;
+        let slice = self.words.get(start..start.checked_add(N)?)?;
+        Some(std::array::from_fn(|k| slice[k].load(Ordering::Relaxed)))
+    }
+
+    /// Host-side copy of a range of words (for output and tests; not counted).
+    pub fn snapshot(&self, start: usize, len: usize) -> Vec<u32> {
+        self.words[start..start + len].iter().map(|w| w.load(Ordering::Relaxed)).collect()
+    }
+
+    /// Host-side write used by the loader (not counted).
+    pub fn write_f32s(&self, start: usize, values: &[f32]) {
+        for (k, v) in values.iter().enumerate() {
+            self.words[start + k].store(v.to_bits(), Ordering::Relaxed);
+        }
+    }
+
+    /// Host-side write used by the loader (not counted).
+    pub fn write_i32s(&self, start: usize, values: &[i32]) {
+        for (k, v) in values.iter().enumerate() {
+            self.words[start + k].store(*v as u32, Ordering::Relaxed);
+        }
+    }
+
+    pub fn read_f32(&self, addr: usize) -> f32 {
+        f32::from_bits(self.words[addr].load(Ordering::Relaxed))
+    }
+
+    pub fn read_i32(&self, addr: usize) -> i32 {
+        self.words[addr].load(Ordering::Relaxed) as i32
+    }
+}
+
+/// Whether a faulting access was a load or a store.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AccessKind {
+    Load,
+    Store,
+}
+
+/// An access outside global memory (simtrax: `L1 MEMORY FAULT`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MemoryFault {
+    pub pixel: (u32, u32),
+    pub access: AccessKind,
+    pub address: i64,
+    pub memory_words: usize,
+    pub nearest: Option<Region>,
+}
+
+impl fmt::Display for MemoryFault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.access {
+            AccessKind::Load => "load from",
+            AccessKind::Store => "store to",
+        };
+        write!(
+            f,
+            "memory fault at pixel (i={}, j={}): {} word {} is outside memory (words 0..{})",
+            self.pixel.0, self.pixel.1, what, self.address, self.memory_words
+        )?;
+        if let Some(r) = self.nearest {
+            let rel = if self.address < r.start as i64 {
+                format!("{} words before", r.start as i64 - self.address)
+            } else {
+                format!("{} words past the end of", self.address - r.end as i64 + 1)
+            };
+            write!(f, "; it is {} the {} region (words {}..{})", rel, r.kind, r.start, r.end)?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for MemoryFault {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classify_and_nearest() {
+        let map = RegionMap::new(vec![
+            Region { kind: RegionKind::Header, start: 0, end: 42 },
+            Region { kind: RegionKind::Framebuffer, start: 42, end: 54 },
+            Region { kind: RegionKind::Materials, start: 60, end: 85 },
+        ]);
+        assert_eq!(map.classify(0), RegionKind::Header);
+        assert_eq!(map.classify(41), RegionKind::Header);
+        assert_eq!(map.classify(42), RegionKind::Framebuffer);
+        assert_eq!(map.classify(55), RegionKind::Unassigned);
+        assert_eq!(map.classify(84), RegionKind::Materials);
+        assert_eq!(map.classify(85), RegionKind::Unassigned);
+        assert_eq!(map.nearest(-3).unwrap().kind, RegionKind::Header);
+        assert_eq!(map.nearest(90).unwrap().kind, RegionKind::Materials);
+    }
+
+    #[test]
+    #[should_panic(expected = "overlap")]
+    fn overlapping_regions_are_a_bug() {
+        RegionMap::new(vec![
+            Region { kind: RegionKind::Header, start: 0, end: 42 },
+            Region { kind: RegionKind::Framebuffer, start: 41, end: 54 },
+        ]);
+    }
+
+    #[test]
+    fn out_of_range_access_is_none() {
+        let m = Memory::new(4);
+        assert!(m.set(3, 7));
+        assert_eq!(m.get(3), Some(7));
+        assert_eq!(m.get(4), None);
+        assert_eq!(m.get(-1), None);
+        assert!(!m.set(4, 1));
+        assert_eq!(m.get_n::<2>(2), Some([0, 7]));
+        assert_eq!(m.get_n::<2>(3), None);
+    }
+
+    #[test]
+    fn fault_message_names_pixel_address_and_region() {
+        let fault = MemoryFault {
+            pixel: (3, 5),
+            access: AccessKind::Load,
+            address: 100,
+            memory_words: 90,
+            nearest: Some(Region { kind: RegionKind::Materials, start: 60, end: 85 }),
+        };
+        let msg = fault.to_string();
+        assert!(msg.contains("pixel (i=3, j=5)"), "{msg}");
+        assert!(msg.contains("word 100"), "{msg}");
+        assert!(msg.contains("16 words past the end of the materials region"), "{msg}");
+    }
+}

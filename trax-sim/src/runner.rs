@@ -1,0 +1,164 @@
+//! The runner: hands pixels to simulated hardware threads and runs them on the host's cores.
+//!
+//! A TRaX program's threads all run `for (p = atomicinc(0); p < W*H; p = atomicinc(0))`.
+//! With every thread advancing at the same rate, that loop gives pixel `p` to hardware thread
+//! `p mod T` (T = all threads on the chip); the runner makes exactly that assignment, so
+//! `trax_getid` answers are reproducible. Pixels are then shaded in parallel on the host
+//! (rayon), in blocks; each pixel draws its random numbers from its own `(seed, pixel)` stream
+//! and its statistics are summed in pixel order, so the framebuffer and the report are the
+//! same at any host thread count.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+use crate::context::{HardwareThread, KernelFault, Pixel, ThreadContext};
+use crate::machine::Machine;
+use crate::stats::Stats;
+
+/// A kernel shades one pixel: the body of the lecture's "for each pixel (i, j)".
+pub trait Kernel: Sync {
+    fn shade(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel);
+}
+
+impl<F> Kernel for F
+where
+    F: Fn(&mut ThreadContext<'_>, Pixel) + Sync,
+{
+    fn shade(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel) {
+        self(ctx, pixel)
+    }
+}
+
+/// How to run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// Seed of every pixel's `trax_rand` stream.
+    pub seed: u64,
+    /// Host threads; `None` for all cores.
+    pub threads: Option<usize>,
+}
+
+/// Progress so far, for a progress bar.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub pixels_done: u64,
+    pub pixels_total: u64,
+    pub rays: u64,
+    pub elapsed: Duration,
+}
+
+/// What a finished run gives back.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    pub stats: Stats,
+    /// Everything kernels printed, in pixel order.
+    pub output: String,
+    pub elapsed: Duration,
+    pub host_threads: usize,
+}
+
+/// Why a run stopped.
+#[derive(Debug)]
+pub enum RunError {
+    Fault(KernelFault),
+    ThreadPool(String),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Fault(KernelFault::Memory(m)) => write!(f, "{m}"),
+            RunError::Fault(KernelFault::TraversalStack { pixel, node }) => {
+                write!(f, "pixel (i={}, j={}): BVH traversal stack overflow at node {node}", pixel.0, pixel.1)
+            }
+            RunError::ThreadPool(e) => write!(f, "cannot start the host threads: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// Pixels per block of host work.
+const BLOCK: u64 = 64;
+
+/// The hardware thread that TRaX's `atomicinc(0)` loop gives pixel `p`.
+pub fn hardware_thread(machine: &Machine, p: u64) -> HardwareThread {
+    let hw = machine.settings().hardware;
+    let t = (p % hw.total_threads() as u64) as u32;
+    let per_tm = hw.threads_per_tm();
+    let tm_global = t / per_tm;
+    HardwareThread { thread: t % per_tm, core: tm_global, l2: tm_global / hw.num_tms }
+}
+
+/// Runs `kernel` over every pixel. `progress` is called after each block.
+pub fn run(
+    machine: &Machine,
+    kernel: &dyn Kernel,
+    options: &RunOptions,
+    progress: Option<&(dyn Fn(Progress) + Sync)>,
+) -> Result<RunResult, RunError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().map_err(|e| RunError::ThreadPool(e.to_string()))?;
+    let host_threads = pool.current_num_threads();
+
+    let (w, h) = (machine.width() as u64, machine.height() as u64);
+    let total = w * h;
+    let blocks = total.div_ceil(BLOCK);
+    // The lowest block that faulted: blocks after it are skipped, blocks before it still run,
+    // so the error reported is the first fault in pixel order whatever the scheduling.
+    let first_fault = AtomicU64::new(u64::MAX);
+    let done = AtomicU64::new(0);
+    let rays = AtomicU64::new(0);
+    let start = Instant::now();
+
+    let results: Vec<(Stats, String, Option<KernelFault>)> = pool.install(|| {
+        (0..blocks)
+            .into_par_iter()
+            .map(|b| {
+                let mut stats = Stats::default();
+                let mut output = String::new();
+                if b > first_fault.load(Ordering::Relaxed) {
+                    return (stats, output, None);
+                }
+                let range = b * BLOCK..((b + 1) * BLOCK).min(total);
+                let n = range.end - range.start;
+                for p in range {
+                    let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
+                    let mut ctx = ThreadContext::new(machine, pixel, hardware_thread(machine, p), options.seed);
+                    kernel.shade(&mut ctx, pixel);
+                    ctx.stats.pixels += 1;
+                    stats.merge(&ctx.stats);
+                    output.push_str(&ctx.output);
+                    if let Some(fault) = ctx.fault {
+                        first_fault.fetch_min(b, Ordering::Relaxed);
+                        return (stats, output, Some(fault));
+                    }
+                }
+                let d = done.fetch_add(n, Ordering::Relaxed) + n;
+                let r = rays.fetch_add(stats.rays.total(), Ordering::Relaxed) + stats.rays.total();
+                if let Some(report) = progress {
+                    report(Progress { pixels_done: d, pixels_total: total, rays: r, elapsed: start.elapsed() });
+                }
+                (stats, output, None)
+            })
+            .collect()
+    });
+
+    let mut stats = Stats::default();
+    let mut output = String::new();
+    for (s, o, fault) in results {
+        if let Some(fault) = fault {
+            return Err(RunError::Fault(fault));
+        }
+        stats.merge(&s);
+        output.push_str(&o);
+    }
+    // Each hardware thread's last atomicinc(0) found the queue empty.
+    machine.globals().set(0, (total + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
+    Ok(RunResult { stats, output, elapsed: start.elapsed(), host_threads })
+}

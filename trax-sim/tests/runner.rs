@@ -1,0 +1,143 @@
+//! The runner: same bytes at any host thread count; faults stop the run with a clear error.
+
+mod common;
+
+use glam::Vec3;
+use trax_sim::layout::Settings;
+use trax_sim::machine::Machine;
+use trax_sim::prelude::*;
+use trax_sim::runner::hardware_thread;
+
+fn cornell(width: u32, height: u32) -> Machine {
+    let scene = load_scene(&ScenePaths {
+        model: concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/cornell/cornell.obj").into(),
+        ..Default::default()
+    })
+    .unwrap();
+    Machine::load(&scene, &Settings { width, height, num_samples: 4, ..Settings::default() }).unwrap()
+}
+
+/// Jittered camera rays, a random bounce and a shadow ray: every source of variation.
+fn noisy_kernel(ctx: &mut ThreadContext, px: Pixel) {
+    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
+    let mut sum = Vec3::ZERO;
+    let n = ctx.num_samples();
+    for _ in 0..n {
+        let x = 2.0 * (px.j as f32 + ctx.trax_rand() - w / 2.0) / w;
+        let y = 2.0 * (px.i as f32 + ctx.trax_rand() - h / 2.0) / h;
+        let ray = ctx.camera().make_ray(x, y);
+        if let Some(hit) = ctx.bvh().intersect(&ray) {
+            let p = ray.at(hit.t);
+            let light = ctx.light();
+            let lit = !ctx.bvh().occluded(&Ray::shadow_to(p, light.position, 1e-3));
+            let d = Vec3::new(ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5);
+            let bounce = ctx.bvh().intersect(&Ray::secondary(p, d, 1e-3)).map_or(0.0, |b| b.t);
+            sum += ctx.material(hit.material).kd * (lit as u32 as f32 + bounce * 1e-3);
+        }
+    }
+    ctx.image().set(px.i, px.j, sum / n as f32);
+}
+
+#[test]
+fn same_bytes_at_1_2_and_8_host_threads() {
+    let mut images = Vec::new();
+    let mut reports = Vec::new();
+    for threads in [1, 2, 8] {
+        let m = cornell(48, 40);
+        let r = run(&m, &noisy_kernel, &RunOptions { seed: 11, threads: Some(threads) }, None).unwrap();
+        assert_eq!(r.host_threads, threads);
+        images.push(m.framebuffer_words());
+        reports.push(r.stats);
+    }
+    assert_eq!(images[0], images[1]);
+    assert_eq!(images[0], images[2]);
+    assert_eq!(reports[0], reports[1]);
+    assert_eq!(reports[0], reports[2]);
+    // and the image is not trivially constant, nor the same under another seed
+    assert!(images[0].iter().any(|&w| w != images[0][0]));
+    let m = cornell(48, 40);
+    run(&m, &noisy_kernel, &RunOptions { seed: 12, threads: Some(2) }, None).unwrap();
+    assert_ne!(m.framebuffer_words(), images[0]);
+}
+
+#[test]
+fn statistics_count_what_the_kernel_did() {
+    let m = cornell(16, 8);
+    let r = run(&m, &noisy_kernel, &RunOptions { seed: 1, threads: Some(2) }, None).unwrap();
+    let s = &r.stats;
+    assert_eq!(s.pixels, 128);
+    assert_eq!(s.samples, 128 * 4);
+    assert_eq!(s.rays.camera, 128 * 4);
+    // one shadow and one secondary ray for each camera ray that hit, and 3 random numbers
+    let m2 = cornell(16, 8);
+    let hits = std::sync::atomic::AtomicU64::new(0);
+    let count = |ctx: &mut ThreadContext, px: Pixel| {
+        let (w, h) = (ctx.width() as f32, ctx.height() as f32);
+        for _ in 0..ctx.num_samples() {
+            let x = 2.0 * (px.j as f32 + ctx.trax_rand() - w / 2.0) / w;
+            let y = 2.0 * (px.i as f32 + ctx.trax_rand() - h / 2.0) / h;
+            let ray = ctx.camera().make_ray(x, y);
+            if ctx.bvh().intersect(&ray).is_some() {
+                hits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                for _ in 0..3 {
+                    ctx.trax_rand();
+                }
+            }
+        }
+    };
+    run(&m2, &count, &RunOptions { seed: 1, threads: Some(2) }, None).unwrap();
+    let hits = hits.into_inner();
+    assert!(hits > 0 && hits < 128 * 4, "some camera rays leave through the open front: {hits}");
+    assert_eq!(s.rays.shadow, hits);
+    assert_eq!(s.rays.secondary, hits);
+    assert_eq!(s.trax_rand_calls, 128 * 4 * 2 + 3 * hits);
+    assert_eq!(s.stores.get(trax_sim::memory::RegionKind::Framebuffer), 128 * 3);
+    assert!(s.bvh_nodes_visited >= s.rays.total());
+    assert!(s.triangle_tests > 0);
+    assert_eq!(s.loads.get(trax_sim::memory::RegionKind::BvhNodes), 8 * s.bvh_nodes_visited);
+    assert_eq!(s.loads.get(trax_sim::memory::RegionKind::Triangles), 11 * s.triangle_tests);
+    let report = s.report();
+    assert!(report.contains("rays traced"), "{report}");
+}
+
+#[test]
+fn out_of_memory_load_names_pixel_address_and_region() {
+    let m = cornell(8, 8);
+    let words = m.memory().len() as i32;
+    let kernel = move |ctx: &mut ThreadContext, px: Pixel| {
+        if (px.i, px.j) == (5, 3) {
+            let v = ctx.loadf(words, 7);
+            ctx.image().set(px.i, px.j, Vec3::splat(v));
+        }
+    };
+    let err = run(&m, &kernel, &RunOptions::default(), None).unwrap_err().to_string();
+    assert!(err.contains("pixel (i=5, j=3)"), "{err}");
+    assert!(err.contains(&format!("load from word {}", words + 7)), "{err}");
+    assert!(err.contains("queue head/tail"), "{err}");
+    let store = |ctx: &mut ThreadContext, _px: Pixel| ctx.storef(1.0, -4, 0);
+    let err = run(&m, &store, &RunOptions::default(), None).unwrap_err().to_string();
+    assert!(err.contains("pixel (i=0, j=0)") && err.contains("store to word -4") && err.contains("header"), "{err}");
+}
+
+#[test]
+fn pixels_go_to_hardware_threads_round_robin() {
+    let m = cornell(8, 8); // default chip: 4 TMs x 32 threads
+    let t = hardware_thread(&m, 0);
+    assert_eq!((t.thread, t.core, t.l2), (0, 0, 0));
+    let t = hardware_thread(&m, 33);
+    assert_eq!((t.thread, t.core), (1, 1));
+    let t = hardware_thread(&m, 128 + 5);
+    assert_eq!((t.thread, t.core), (5, 0));
+    let kernel = |ctx: &mut ThreadContext, px: Pixel| {
+        let id = ctx.trax_getid(2) * 100 + ctx.trax_getid(1);
+        trax_printf!(ctx, "id {}", id);
+        ctx.image().set(px.i, px.j, Vec3::splat(id as f32));
+    };
+    let r = run(&m, &kernel, &RunOptions { seed: 0, threads: Some(3) }, None).unwrap();
+    let fb = m.framebuffer();
+    assert_eq!(fb[33].x, 101.0);
+    assert_eq!(r.output.lines().count(), 64);
+    assert!(r.output.lines().nth(33).unwrap().ends_with("id 101"), "{}", r.output);
+    // each hardware thread's final atomicinc(0) returned W·H or more
+    assert_eq!(m.globals().read(0), 64 + 128);
+}
