@@ -1,0 +1,102 @@
+//! The kernels `trax render --step` can run: the course's steps, in lecture order, and two
+//! diagnostics that need no lesson.
+
+use trax_sim::prelude::*;
+
+/// A kernel the front end can run.
+pub struct Entry {
+    /// Lesson number (`--step 1`); diagnostics have none.
+    pub number: Option<u32>,
+    /// `--step NAME`.
+    pub name: &'static str,
+    pub summary: &'static str,
+    pub kernel: &'static (dyn Kernel + Sync),
+}
+
+/// Every kernel, diagnostics first, then the steps in lecture order.
+pub fn all() -> Vec<Entry> {
+    vec![
+        Entry {
+            number: None,
+            name: "normals",
+            summary: "diagnostic: the surface normal at the first hit, as a colour",
+            kernel: &normals,
+        },
+        Entry {
+            number: None,
+            name: "eyelight",
+            summary: "diagnostic: diffuse colour lit from the eye, plus emission",
+            kernel: &eyelight,
+        },
+    ]
+}
+
+/// The most advanced kernel available: the last step, or the eye-light diagnostic.
+pub fn default_entry() -> Entry {
+    all().pop().expect("there is at least one kernel")
+}
+
+/// Finds a kernel by lesson number or name.
+pub fn find(key: &str) -> Result<Entry, String> {
+    let key = key.trim();
+    let number: Option<u32> = key.parse().ok();
+    all()
+        .into_iter()
+        .find(|e| e.name == key || (number.is_some() && e.number == number))
+        .ok_or_else(|| format!("no kernel '{key}'; available: {}", names().join(", ")))
+}
+
+/// "1 (pixel-sampling)", "eyelight", ... for messages.
+pub fn names() -> Vec<String> {
+    all()
+        .iter()
+        .map(|e| match e.number {
+            Some(n) => format!("{n} ({})", e.name),
+            None => e.name.to_string(),
+        })
+        .collect()
+}
+
+/// The camera-plane point of pixel (i, j)'s centre, as the lecture maps it.
+fn pixel_centre(ctx: &mut ThreadContext, px: Pixel) -> (f32, f32) {
+    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
+    (2.0 * (px.j as f32 - w / 2.0 + 0.5) / w, 2.0 * (px.i as f32 - h / 2.0 + 0.5) / h)
+}
+
+/// Runs `shade` on `--num-samples` rays through the pixel centre and stores the mean. The
+/// diagnostics do no anti-aliasing (that is step 01's lesson); repeating the ray only gives
+/// the benchmark a workload that grows with the sample count.
+fn centre_rays(ctx: &mut ThreadContext, px: Pixel, shade: fn(&mut ThreadContext, &Ray, Option<Hit>) -> Vec3) {
+    let (x, y) = pixel_centre(ctx, px);
+    let n = ctx.num_samples();
+    let mut sum = Vec3::ZERO;
+    for _ in 0..n {
+        let ray = ctx.camera().make_ray(x, y);
+        let hit = ctx.bvh().intersect(&ray);
+        sum += shade(ctx, &ray, hit);
+    }
+    ctx.image().set(px.i, px.j, sum / n as f32);
+}
+
+/// The normal facing the ray.
+fn facing(normal: Vec3, ray: &Ray) -> Vec3 {
+    if normal.dot(ray.dir) > 0.0 { -normal } else { normal }
+}
+
+fn normals(ctx: &mut ThreadContext, px: Pixel) {
+    centre_rays(ctx, px, |ctx, ray, hit| match hit {
+        Some(h) => facing(h.normal, ray) * 0.5 + Vec3::splat(0.5),
+        None => ctx.background(),
+    });
+}
+
+fn eyelight(ctx: &mut ThreadContext, px: Pixel) {
+    centre_rays(ctx, px, |ctx, ray, hit| match hit {
+        Some(h) => {
+            let m = ctx.material(h.material);
+            let cos = facing(h.normal, ray).dot(-ray.dir.normalize()).max(0.0);
+            m.kd * cos + m.emission
+        }
+        None => ctx.background(),
+    });
+}
