@@ -1,0 +1,494 @@
+//! The `trax` binary end to end: bad input gives a handled error (exit code 1, one
+//! `error: ` line naming the file and line, no panic, no image written); good input writes a
+//! PNG and an EXR of the requested size, deterministically whatever the host thread count.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// A fresh directory under the system temporary directory, unique to one test (and to this
+/// test process). Removed when the test passes; kept for inspection when it fails.
+struct TestDir {
+    path: PathBuf,
+}
+
+impl TestDir {
+    fn new(test: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("trax-cli-{test}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&path);
+        fs::create_dir_all(&path).expect("create the test directory");
+        TestDir { path }
+    }
+
+    /// Writes `name` in the directory and returns its path.
+    fn file(&self, name: &str, contents: &str) -> PathBuf {
+        let path = self.path.join(name);
+        fs::write(&path, contents).expect("write a fixture file");
+        path
+    }
+
+    /// Copies the Cornell box (obj, mtl, view, light) here and returns the OBJ's path.
+    fn cornell(&self) -> PathBuf {
+        for ext in ["obj", "mtl", "view", "light"] {
+            let name = format!("cornell.{ext}");
+            fs::copy(cornell_dir().join(&name), self.path.join(&name)).expect("copy the Cornell box");
+        }
+        self.path.join("cornell.obj")
+    }
+
+    /// Writes `<stem>.obj` with `obj`, beside the Cornell box's view and light files (as
+    /// `<stem>.view` and `<stem>.light`), so that only the OBJ is under test.
+    fn model(&self, stem: &str, obj: &str) -> PathBuf {
+        for ext in ["view", "light"] {
+            fs::copy(cornell_dir().join(format!("cornell.{ext}")), self.path.join(format!("{stem}.{ext}")))
+                .expect("copy the Cornell box's view and light");
+        }
+        self.file(&format!("{stem}.obj"), obj)
+    }
+
+    /// The output prefix the tests render to.
+    fn out(&self) -> PathBuf {
+        self.path.join("out")
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = fs::remove_dir_all(&self.path);
+        }
+    }
+}
+
+fn cornell_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("cornell")
+}
+
+fn read_cornell(ext: &str) -> String {
+    fs::read_to_string(cornell_dir().join(format!("cornell.{ext}"))).expect("read the Cornell box")
+}
+
+/// Runs `trax` with `args` in `dir`.
+fn trax<S: AsRef<std::ffi::OsStr>>(dir: &Path, args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_trax"))
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("run the trax binary")
+}
+
+/// Runs `trax render --quiet --output-prefix <dir>/out` with `args`, adding `--width 16`
+/// and `--height 16` unless `args` gives them.
+fn render(dir: &TestDir, args: &[&str]) -> Output {
+    render_to(dir, &dir.out(), args)
+}
+
+fn render_to(dir: &TestDir, prefix: &Path, args: &[&str]) -> Output {
+    let mut all: Vec<String> = vec!["render".into(), "--quiet".into(), "--output-prefix".into()];
+    all.push(prefix.to_str().expect("UTF-8 temporary path").into());
+    for (flag, value) in [("--width", "16"), ("--height", "16")] {
+        if !args.iter().any(|a| *a == flag || a.starts_with(&format!("{flag}="))) {
+            all.extend([flag.to_string(), value.to_string()]);
+        }
+    }
+    all.extend(args.iter().map(|a| a.to_string()));
+    trax(&dir.path, &all)
+}
+
+fn path_arg(path: &Path) -> &str {
+    path.to_str().expect("UTF-8 temporary path")
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Asserts that the run did not panic.
+#[track_caller]
+fn assert_no_panic(out: &Output) {
+    let err = stderr(out);
+    assert_ne!(out.status.code(), Some(101), "trax panicked (exit code 101); stderr:\n{err}");
+    assert!(!err.contains("panicked"), "trax panicked; stderr:\n{err}");
+}
+
+/// Asserts that the run succeeded and returns its stderr.
+#[track_caller]
+fn assert_success(out: &Output) -> String {
+    assert_no_panic(out);
+    assert!(
+        out.status.success(),
+        "trax failed ({:?}); stdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        stdout(out),
+        stderr(out)
+    );
+    stderr(out)
+}
+
+/// Asserts a handled error: exit code 1, no panic, stderr starting with `error: `, and no
+/// image (nor a temporary file) under the output prefix of `dir`. Returns stderr.
+#[track_caller]
+fn assert_handled_error(out: &Output, dir: &TestDir) -> String {
+    assert_no_panic(out);
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(1), "expected a handled error (exit code 1); stderr:\n{err}");
+    assert!(err.starts_with("error: "), "stderr does not start with `error: `:\n{err}");
+    assert!(!stdout(out).contains("Wrote"), "stdout claims a write:\n{}", stdout(out));
+    assert_no_output(dir);
+    err
+}
+
+/// Asserts that nothing named `out.*` (or a temporary `.out.*`) is in `dir`.
+#[track_caller]
+fn assert_no_output(dir: &TestDir) {
+    let written: Vec<String> = fs::read_dir(&dir.path)
+        .expect("list the test directory")
+        .map(|e| e.expect("directory entry").file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with("out.") || name.starts_with(".out."))
+        .collect();
+    assert!(written.is_empty(), "an error run left output behind: {written:?}");
+}
+
+/// Asserts that `err` contains `<path>:<line>:`.
+#[track_caller]
+fn assert_names_line(err: &str, path: &Path, line: usize) {
+    let at = format!("{}:{line}:", path.display());
+    assert!(err.contains(&at), "stderr does not name `{at}`:\n{err}");
+}
+
+#[track_caller]
+fn assert_mentions(text: &str, needles: &[&str]) {
+    for needle in needles {
+        assert!(text.contains(needle), "`{needle}` is not mentioned in:\n{text}");
+    }
+}
+
+/// One triangle that fills much of the Cornell camera's view (the back of the box).
+const GOOD_TRIANGLE: &str = "v 0 0 559.2\nv 556 0 559.2\nv 278 548.8 559.2\nf 1 2 3\n";
+
+/// Width and height from a PNG's IHDR chunk, after checking the signature.
+#[track_caller]
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    assert!(bytes.len() > 24, "{} is too short to be a PNG", path.display());
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{} has no PNG signature", path.display());
+    assert_eq!(&bytes[12..16], b"IHDR", "{}: the first chunk is not IHDR", path.display());
+    let be = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().expect("4 bytes"));
+    (be(16), be(20))
+}
+
+/// Checks the OpenEXR magic number.
+#[track_caller]
+fn assert_exr(path: &Path) {
+    let bytes = fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    assert!(bytes.len() > 4 && bytes[..4] == [0x76, 0x2f, 0x31, 0x01], "{} is not an OpenEXR file", path.display());
+}
+
+// ---------------------------------------------------------------------------------------
+// 1-9: bad scene files
+
+#[test]
+fn missing_model_is_an_error_naming_the_path() {
+    let dir = TestDir::new("missing-model");
+    let model = dir.path.join("no-such-model.obj");
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_mentions(&err, &[&model.display().to_string()]);
+}
+
+#[test]
+fn malformed_vertex_names_file_and_line() {
+    let dir = TestDir::new("malformed-vertex");
+    let model = dir.model("bad", "# a comment\nv 0 0 0\nv 1 2\nv 0 1 0\nf 1 2 3\n");
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &model, 3);
+}
+
+#[test]
+fn malformed_faces_name_file_and_line() {
+    let dir = TestDir::new("malformed-face");
+    // Too few vertices.
+    let model = dir.model("short", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2\n");
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &model, 5);
+
+    // An index past the vertices defined.
+    let model = dir.model("range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 99\n");
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &model, 5);
+    assert_mentions(&err, &["99"]);
+}
+
+#[test]
+fn non_finite_coordinates_name_file_and_line() {
+    let dir = TestDir::new("non-finite");
+    for (k, bad) in ["NaN", "nan", "inf", "-inf", "infinity"].into_iter().enumerate() {
+        let model = dir.model(&format!("m{k}"), &format!("v 0 0 0\nv 1 {bad} 0\nv 0 1 0\nf 1 2 3\n"));
+        let out = render(&dir, &["--model", path_arg(&model)]);
+        let err = assert_handled_error(&out, &dir);
+        assert_names_line(&err, &model, 2);
+        assert_mentions(&err, &["non-finite"]);
+    }
+}
+
+#[test]
+fn malformed_mtl_names_the_mtl_file_and_line_and_grey_kd_is_accepted() {
+    let dir = TestDir::new("malformed-mtl");
+    let model = dir.cornell();
+    let mtl = dir.path.join("cornell.mtl");
+    let original = read_cornell("mtl");
+    let kd_line = original.lines().position(|l| l.starts_with("Kd ")).expect("a Kd line") + 1;
+    let replace_kd = |with: &str| -> String {
+        original
+            .lines()
+            .enumerate()
+            .map(|(i, l)| if i + 1 == kd_line { with } else { l })
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n"
+    };
+
+    fs::write(&mtl, replace_kd("Kd 0.5 0.5")).expect("write the MTL");
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &mtl, kd_line);
+
+    // One number is a grey.
+    fs::write(&mtl, replace_kd("Kd 0.5")).expect("write the MTL");
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    assert_success(&out);
+    assert!(dir.path.join("out.png").is_file() && dir.path.join("out.exr").is_file());
+}
+
+#[test]
+fn malformed_view_file_names_the_view_file_and_line() {
+    let dir = TestDir::new("malformed-view");
+    // 14 numbers: the distance is missing; the last number is on line 6.
+    let view = dir.file("fourteen.view", "# eye\n278 273 -800\n0 0 1\n0 1 0\n0\n-1 1 -1 1\n");
+    let out = render(&dir, &["--view-file", path_arg(&view)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &view, 6);
+    assert_mentions(&err, &["14"]);
+
+    // A token that is not a number, on line 4.
+    let view = dir.file("token.view", "278 273 -800\n0 0 1\n# up\n0 one 0\n0\n-1 1 -1 1\n2.8\n");
+    let out = render(&dir, &["--view-file", path_arg(&view)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &view, 4);
+    assert_mentions(&err, &["one"]);
+}
+
+#[test]
+fn malformed_light_file_names_the_light_file() {
+    let dir = TestDir::new("malformed-light");
+    let light = dir.file("four.light", "# position and something\n278 500 279.5 1\n");
+    let out = render(&dir, &["--light-file", path_arg(&light)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_mentions(&err, &[&light.display().to_string()]);
+    assert_names_line(&err, &light, 2);
+}
+
+#[test]
+fn degenerate_triangles_are_skipped_with_a_warning() {
+    let dir = TestDir::new("degenerate");
+    // One good triangle, one with a repeated vertex, one with collinear vertices.
+    let model = dir.model("degenerate", &format!("{GOOD_TRIANGLE}v 100 0 559.2\nf 1 1 2\nf 1 2 4\n"));
+    let out = render(&dir, &["--model", path_arg(&model)]);
+    let err = assert_success(&out);
+    assert!(
+        err.lines().any(|l| l.starts_with("warning: ") && l.contains("degenerate")),
+        "no warning about degenerate triangles:\n{err}"
+    );
+    assert_mentions(&stdout(&out), &["skipped 2 degenerate"]);
+    assert!(dir.path.join("out.png").is_file() && dir.path.join("out.exr").is_file());
+}
+
+#[test]
+fn empty_scenes_are_errors() {
+    let dir = TestDir::new("empty-scene");
+    for (stem, obj) in [("no-faces", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), ("empty", "")] {
+        let model = dir.model(stem, obj);
+        let out = render(&dir, &["--model", path_arg(&model)]);
+        let err = assert_handled_error(&out, &dir);
+        assert_mentions(&err, &[&model.display().to_string(), "no triangles"]);
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// 10-11: bad flags
+
+#[test]
+fn zero_sizes_counts_and_threads_are_errors_naming_the_flag() {
+    let dir = TestDir::new("zero-flags");
+    for (args, needles) in [
+        (["--width", "0"], ["width", "out of range"]),
+        (["--height", "0"], ["height", "out of range"]),
+        (["--num-samples", "0"], ["num-samples", "out of range"]),
+        (["--threads", "0"], ["--threads", "0"]),
+    ] {
+        let out = render(&dir, &args);
+        let err = assert_handled_error(&out, &dir);
+        assert_mentions(&err, &needles);
+    }
+}
+
+#[test]
+fn absurd_resolution_is_refused_quickly_without_allocating() {
+    let dir = TestDir::new("absurd-resolution");
+    let start = Instant::now();
+    let out = render(&dir, &["--width", "32768", "--height", "32768"]);
+    let took = start.elapsed();
+    let err = assert_handled_error(&out, &dir);
+    assert!(err.contains("memory") || err.contains("address"), "the error does not say why:\n{err}");
+    assert!(took < Duration::from_secs(10), "refusing took {took:?}: did it allocate or render?");
+}
+
+#[test]
+fn width_beyond_u32_is_a_usage_error() {
+    let dir = TestDir::new("width-u32");
+    let out = render(&dir, &["--width", "99999999999"]);
+    assert_no_panic(&out);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "expected clap's usage error (exit code 2); stderr:\n{err}");
+    assert!(err.starts_with("error: "), "stderr does not start with `error: `:\n{err}");
+    assert_mentions(&err, &["--width", "99999999999"]);
+    assert_no_output(&dir);
+}
+
+/// `Hardware::total_threads` multiplies the chip's u32 counts; each count is in range but
+/// the product must not wrap past the "at most 2^24 hardware threads" check.
+#[test]
+fn hardware_thread_product_overflow_is_an_error() {
+    let dir = TestDir::new("hardware-overflow");
+    for args in [
+        ["--num-TMs", "65536", "--num-thread-procs", "65536", "--num-l2s", "1"],
+        ["--num-TMs", "65536", "--num-thread-procs", "256", "--num-l2s", "256"],
+    ] {
+        let out = render(&dir, &args);
+        let err = assert_handled_error(&out, &dir);
+        assert_mentions(&err, &["hardware threads"]);
+    }
+}
+
+#[test]
+fn unknown_step_lists_the_kernels() {
+    let dir = TestDir::new("unknown-step");
+    let out = render(&dir, &["--step", "nope"]);
+    let err = assert_handled_error(&out, &dir);
+    assert_mentions(&err, &["nope", "available", "eyelight", "normals"]);
+}
+
+// ---------------------------------------------------------------------------------------
+// 12-16: outputs
+
+#[test]
+fn successful_render_writes_png_and_exr_of_the_requested_size() {
+    let dir = TestDir::new("success");
+    let out = render(&dir, &[]);
+    assert_success(&out);
+    let (png, exr) = (dir.path.join("out.png"), dir.path.join("out.exr"));
+    assert_eq!(png_size(&png), (16, 16));
+    assert_exr(&exr);
+    assert_mentions(&stdout(&out), &["Wrote", &png.display().to_string(), &exr.display().to_string()]);
+
+    // Width and height are not swapped.
+    let rect = dir.path.join("rect");
+    let out = render_to(&dir, &rect, &["--width", "16", "--height", "9"]);
+    assert_success(&out);
+    assert_eq!(png_size(&dir.path.join("rect.png")), (16, 9));
+}
+
+#[test]
+fn output_is_identical_whatever_the_host_thread_count() {
+    let dir = TestDir::new("determinism");
+    let runs: Vec<(Vec<u8>, Vec<u8>, serde_json::Value)> = ["1", "2"]
+        .into_iter()
+        .map(|threads| {
+            let prefix = dir.path.join(format!("t{threads}"));
+            let json = dir.path.join(format!("t{threads}.json"));
+            let out = render_to(&dir, &prefix, &["--threads", threads, "--seed", "7", "--json", path_arg(&json)]);
+            assert_success(&out);
+            let text = fs::read_to_string(&json).expect("the JSON report");
+            let report: serde_json::Value =
+                serde_json::from_str(&text).unwrap_or_else(|e| panic!("invalid JSON ({e}):\n{text}"));
+            assert_eq!(report["stats"]["pixels"], 256, "{text}");
+            assert_eq!(report["settings"]["width"], 16, "{text}");
+            assert_eq!(report["settings"]["height"], 16, "{text}");
+            assert_eq!(report["seed"], 7, "{text}");
+            assert_eq!(report["timing"]["host_threads"].as_u64(), threads.parse().ok(), "{text}");
+            let exr = fs::read(dir.path.join(format!("t{threads}.exr"))).expect("the EXR");
+            let png = fs::read(dir.path.join(format!("t{threads}.png"))).expect("the PNG");
+            (exr, png, report)
+        })
+        .collect();
+    let ((exr1, png1, json1), (exr2, png2, json2)) = (&runs[0], &runs[1]);
+    assert!(exr1 == exr2, "the EXR differs between --threads 1 and --threads 2");
+    assert!(png1 == png2, "the PNG differs between --threads 1 and --threads 2");
+    for key in ["stats", "settings", "scene", "kernel", "seed"] {
+        assert_eq!(json1[key], json2[key], "`{key}` differs between --threads 1 and --threads 2");
+    }
+}
+
+#[test]
+fn steps_and_help() {
+    let dir = TestDir::new("help");
+    let out = trax(&dir.path, &["steps"]);
+    assert_success(&out);
+    assert_mentions(&stdout(&out), &["eyelight", "normals"]);
+
+    // The top level lists the commands (its flags are the subcommands').
+    let out = trax(&dir.path, &["--help"]);
+    assert_success(&out);
+    assert_mentions(&stdout(&out), &["render", "steps", "bench", "trax <COMMAND> --help"]);
+
+    for args in [&["render", "--help"][..], &["help", "render"]] {
+        let out = trax(&dir.path, args);
+        assert_success(&out);
+        assert_mentions(&stdout(&out), &["--model", "--view-file", "--num-samples", "--output-prefix", "--json"]);
+    }
+    assert_no_output(&dir);
+}
+
+#[test]
+fn output_into_missing_directories_creates_them() {
+    let dir = TestDir::new("nested-output");
+    let prefix = dir.path.join("sub").join("deeper").join("out");
+    let out = render_to(&dir, &prefix, &[]);
+    assert_success(&out);
+    let deeper = dir.path.join("sub").join("deeper");
+    assert_eq!(png_size(&deeper.join("out.png")), (16, 16));
+    assert_exr(&deeper.join("out.exr"));
+}
+
+#[test]
+fn unwritable_output_prefix_is_an_error() {
+    let dir = TestDir::new("unwritable-output");
+    let afile = dir.file("afile", "not a directory\n");
+    let out = render_to(&dir, &afile.join("out"), &[]);
+    let err = assert_handled_error(&out, &dir);
+    assert_mentions(&err, &["cannot", &afile.display().to_string()]);
+    assert_eq!(fs::read_to_string(&afile).expect("read afile"), "not a directory\n", "afile was changed");
+}
+
+/// `--json` into a directory that does not exist: a handled error naming the file.
+#[test]
+fn unwritable_json_is_an_error() {
+    let dir = TestDir::new("unwritable-json");
+    let json = dir.path.join("no-such-dir").join("report.json");
+    let out = render(&dir, &["--json", path_arg(&json)]);
+    assert_no_panic(&out);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "stderr:\n{err}");
+    assert!(err.starts_with("error: "), "stderr does not start with `error: `:\n{err}");
+    assert_mentions(&err, &["cannot", &json.display().to_string()]);
+    assert!(!json.exists());
+}
