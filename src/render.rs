@@ -8,7 +8,7 @@ use std::time::Duration;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use trax_sim::layout::{Hardware, Settings};
+use trax_sim::layout::{Hardware, LayoutError, Settings};
 use trax_sim::output;
 use trax_sim::prelude::*;
 use trax_sim::runner::Progress;
@@ -167,6 +167,20 @@ fn with_extension(prefix: &Path, ext: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Makes sure the directory `file` goes into exists (creating it if need be).
+fn prepare_directory(file: &Path) -> Result<(), String> {
+    let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) else {
+        return Ok(());
+    };
+    // The nearest existing ancestor must be a directory.
+    if let Some(existing) = dir.ancestors().find(|a| a.exists())
+        && !existing.is_dir()
+    {
+        return Err(format!("cannot write {}: {} is not a directory", file.display(), existing.display()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
+}
+
 /// A progress bar, hidden until [`progress_callback`] shows it.
 pub fn progress_bar() -> ProgressBar {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
@@ -212,7 +226,17 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    let machine = Machine::load(&scene, &settings).map_err(|e| format!("{}: {e}", paths.model.display()))?;
+    let machine = Machine::load(&scene, &settings).map_err(|e| match e {
+        LayoutError::EmptyScene | LayoutError::TooDeep { .. } => format!("{}: {e}", paths.model.display()),
+        _ => e.to_string(),
+    })?;
+    let png = with_extension(&args.output_prefix, "png");
+    let exr = with_extension(&args.output_prefix, "exr");
+    // Before the render, so a bad output path does not waste it.
+    prepare_directory(&png)?;
+    if let Some(json) = &args.json {
+        prepare_directory(json)?;
+    }
 
     let bar = progress_bar();
     let callback = progress_callback(&bar, args.quiet);
@@ -223,11 +247,6 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
         print!("{}", result.output);
     }
 
-    let png = with_extension(&args.output_prefix, "png");
-    let exr = with_extension(&args.output_prefix, "exr");
-    if let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
     output::write_png(&machine, &png).map_err(|e| format!("cannot write {}: {e}", png.display()))?;
     output::write_exr(&machine, &exr).map_err(|e| format!("cannot write {}: {e}", exr.display()))?;
 

@@ -479,16 +479,20 @@ fn unwritable_output_prefix_is_an_error() {
     assert_eq!(fs::read_to_string(&afile).expect("read afile"), "not a directory\n", "afile was changed");
 }
 
-/// `--json` into a directory that does not exist: a handled error naming the file.
+/// `--json` into a directory that does not exist creates it, as `--output-prefix` does;
+/// `--json` under a plain file is a handled error naming it, found before anything is rendered.
 #[test]
-fn unwritable_json_is_an_error() {
-    let dir = TestDir::new("unwritable-json");
+fn json_directories_are_created_and_bad_json_paths_are_errors() {
+    let dir = TestDir::new("json-paths");
     let json = dir.path.join("no-such-dir").join("report.json");
     let out = render(&dir, &["--json", path_arg(&json)]);
-    assert_no_panic(&out);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "stderr:\n{err}");
-    assert!(err.starts_with("error: "), "stderr does not start with `error: `:\n{err}");
-    assert_mentions(&err, &["cannot", &json.display().to_string()]);
-    assert!(!json.exists());
+    assert_eq!(out.status.code(), Some(0), "stderr:\n{}", stderr(&out));
+    assert!(json.is_file());
+
+    let dir = TestDir::new("json-under-file");
+    let afile = dir.file("afile", "not a directory\n");
+    let json = afile.join("report.json");
+    let out = render(&dir, &["--json", path_arg(&json)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_mentions(&err, &["cannot write", "is not a directory", &afile.display().to_string()]);
 }

@@ -100,11 +100,13 @@ impl Default for Hardware {
 }
 
 impl Hardware {
+    /// Hardware threads in one TM (saturating; [`Settings::validate`] bounds the total).
     pub fn threads_per_tm(&self) -> u32 {
-        self.thread_procs * self.threads_per_proc
+        self.thread_procs.saturating_mul(self.threads_per_proc)
     }
+    /// Hardware threads on the chip (saturating; [`Settings::validate`] bounds it).
     pub fn total_threads(&self) -> u32 {
-        self.num_l2s * self.num_tms * self.threads_per_tm()
+        self.num_l2s.saturating_mul(self.num_tms).saturating_mul(self.threads_per_tm())
     }
 }
 
@@ -202,10 +204,11 @@ impl Settings {
         range("num-TMs", hw.num_tms, 1 << 16)?;
         range("num-thread-procs", hw.thread_procs, 1 << 16)?;
         range("threads-per-proc", hw.threads_per_proc, 1 << 10)?;
-        if hw.total_threads() as u64 > 1 << 24 {
+        let total = hw.num_l2s as u64 * hw.num_tms as u64 * hw.thread_procs as u64 * hw.threads_per_proc as u64;
+        if total > 1 << 24 {
             return Err(LayoutError::Setting {
                 name: "hardware threads",
-                value: hw.total_threads().to_string(),
+                value: format!("{total} (L2s x TMs x thread processors x threads per processor)"),
                 allowed: format!("at most {}", 1 << 24),
             });
         }
@@ -425,7 +428,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
     let hw = settings.hardware;
     let (w, h) = (settings.width, settings.height);
     let wh = w as usize * h as usize;
-    let threads = hw.thread_procs * hw.num_tms;
+    let threads = hw.thread_procs * hw.num_tms; // both validated, product below 2^24
     let words: [(i32, u32); 41] = [
         (header::XRES, w),
         (header::INV_XRES, (1.0 / w as f32).to_bits()),

@@ -64,8 +64,9 @@ fn missing_obj_file() {
     let fx = Fixture::new("missing_obj_file");
     let path = fx.dir.join("nothing-here.obj");
     let err = load_obj(&path).unwrap_err();
-    let shown = path.display().to_string();
-    assert_error(&err, &path, None, &["cannot read", &shown, "No such file or directory"]);
+    // the path is in the error's prefix (checked by assert_error), not repeated in the message
+    assert_error(&err, &path, None, &["cannot read the file", "No such file or directory"]);
+    assert!(!err.message.contains("nothing-here"), "{err}");
 }
 
 #[test]

@@ -113,7 +113,8 @@ pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
 
     if degenerate > 0 {
         warnings.push(format!(
-            "skipped {degenerate} degenerate triangle{} (zero area)",
+            "{}: skipped {degenerate} degenerate triangle{} (zero area)",
+            path.display(),
             if degenerate == 1 { "" } else { "s" }
         ));
     }

@@ -37,8 +37,7 @@ struct Number {
 
 /// Reads the text of a scene file, turning I/O and encoding errors into [`SceneError`]s.
 pub(super) fn read_text(path: &Path) -> Result<String, SceneError> {
-    let bytes =
-        std::fs::read(path).map_err(|e| SceneError::new(path, None, format!("cannot read {}: {e}", path.display())))?;
+    let bytes = std::fs::read(path).map_err(|e| SceneError::new(path, None, format!("cannot read the file: {e}")))?;
     decode_text(bytes, path)
 }
 
