@@ -16,7 +16,7 @@ use crate::bvh;
 use crate::camera;
 use crate::layout::{self, header};
 use crate::machine::Machine;
-use crate::memory::{AccessKind, MemoryFault, RegionKind};
+use crate::memory::{AccessKind, MemoryFault, Region, RegionKind};
 use crate::ray::{Hit, Ray, RayKind};
 use crate::rng::TraxRng;
 use crate::stats::Stats;
@@ -59,6 +59,9 @@ pub struct ThreadContext<'m> {
     pub(crate) stats: Stats,
     pub(crate) fault: Option<KernelFault>,
     pub(crate) output: String,
+    /// The region of the last access: kernels read records word by word, so most accesses
+    /// fall in the same region as the one before and need no lookup.
+    last_region: Region,
 }
 
 impl<'m> ThreadContext<'m> {
@@ -72,6 +75,7 @@ impl<'m> ThreadContext<'m> {
             stats: Stats::default(),
             fault: None,
             output: String::new(),
+            last_region: Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS },
         }
     }
 
@@ -104,12 +108,22 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
+    /// The region of `addr` (inside memory), through the one-entry cache.
+    #[inline]
+    fn region_of(&mut self, addr: u32) -> RegionKind {
+        if !self.last_region.contains(addr) {
+            self.last_region = self.machine.regions().region_at(addr);
+        }
+        self.last_region.kind
+    }
+
     #[inline]
     fn load(&mut self, base: i32, offset: i32) -> u32 {
         let addr = base as i64 + offset as i64;
         match self.machine.memory().get(addr) {
             Some(w) => {
-                self.stats.loads.0[self.machine.regions().classify(addr as u32).index()] += 1;
+                let region = self.region_of(addr as u32);
+                self.stats.loads.0[region.index()] += 1;
                 w
             }
             None => {
@@ -123,27 +137,55 @@ impl<'m> ThreadContext<'m> {
     fn store(&mut self, value: u32, base: i32, offset: i32) {
         let addr = base as i64 + offset as i64;
         if self.machine.memory().set(addr, value) {
-            self.stats.stores.0[self.machine.regions().classify(addr as u32).index()] += 1;
+            let region = self.region_of(addr as u32);
+            self.stats.stores.0[region.index()] += 1;
         } else {
             self.fail(AccessKind::Store, addr);
         }
     }
 
-    /// `N` consecutive words that the caller knows belong to `region` (one record): counted as
-    /// `N` loads. `None` (and a fault) if the record leaves memory.
+    /// `N` consecutive words from `addr`, expected in region `hint` (a record): counted as `N`
+    /// loads of that region after a constant-time check, or word by word if the guess is
+    /// wrong. `None` (and a fault) if the record leaves memory.
     #[inline]
-    pub(crate) fn load_record<const N: usize>(&mut self, addr: i64, region: RegionKind) -> Option<[u32; N]> {
+    pub(crate) fn load_record<const N: usize>(&mut self, addr: i64, hint: RegionKind) -> Option<[u32; N]> {
         match self.machine.memory().get_n::<N>(addr) {
             Some(words) => {
-                self.stats.loads.0[region.index()] += N as u64;
+                let (start, n) = (addr as u32, N as u32);
+                match self.machine.regions().get(hint) {
+                    Some(r) if r.start <= start && start + n <= r.end => self.stats.loads.0[hint.index()] += N as u64,
+                    _ => self.count_loads_word_by_word(start, n),
+                }
                 Some(words)
             }
             None => {
-                let bad = (addr..addr + N as i64).find(|&a| self.machine.memory().get(a).is_none()).unwrap_or(addr);
-                self.fail(AccessKind::Load, bad);
+                self.fail_record(addr, N);
                 None
             }
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn count_loads_word_by_word(&mut self, start: u32, n: u32) {
+        for a in start..start + n {
+            let region = self.region_of(a);
+            self.stats.loads.0[region.index()] += 1;
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn fail_record(&mut self, addr: i64, n: usize) {
+        let bad = (addr..addr + n as i64).find(|&a| self.machine.memory().get(a).is_none()).unwrap_or(addr);
+        self.fail(AccessKind::Load, bad);
+    }
+
+    /// Three floats from `base + offset`, expected in region `hint`.
+    #[inline]
+    fn vec3_in(&mut self, base: i32, offset: i32, hint: RegionKind) -> Vec3 {
+        let w = self.load_record::<3>(base as i64 + offset as i64, hint).unwrap_or([0; 3]);
+        Vec3::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
     }
 
     // ---- TRaX intrinsics -------------------------------------------------------------------
@@ -253,7 +295,7 @@ impl<'m> ThreadContext<'m> {
         self.loadf(0, header::EPSILON)
     }
 
-    /// Reads three consecutive floats.
+    /// Reads three consecutive floats (three `loadf`s).
     pub fn load_vec3(&mut self, base: i32, offset: i32) -> Vec3 {
         Vec3::new(self.loadf(base, offset), self.loadf(base, offset + 1), self.loadf(base, offset + 2))
     }
@@ -261,7 +303,7 @@ impl<'m> ThreadContext<'m> {
     /// Background colour (word 11; TRaX hard-codes white).
     pub fn background(&mut self) -> Vec3 {
         let bg = self.loadi(0, header::START_BG);
-        self.load_vec3(bg, 0)
+        self.vec3_in(bg, 0, RegionKind::Background)
     }
 
     /// The camera block (word 10).
@@ -286,11 +328,11 @@ impl<'m> ThreadContext<'m> {
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
         Material {
             illum: self.loadi(base, 0),
-            ka: self.load_vec3(base, 1),
-            kd: self.load_vec3(base, 4),
-            ks: self.load_vec3(base, 7),
+            ka: self.vec3_in(base, 1, RegionKind::Materials),
+            kd: self.vec3_in(base, 4, RegionKind::Materials),
+            ks: self.vec3_in(base, 7, RegionKind::Materials),
             ni: self.loadf(base, 16),
-            emission: self.load_vec3(emission, 0),
+            emission: self.vec3_in(emission, 0, RegionKind::Emission),
         }
     }
 
@@ -298,7 +340,10 @@ impl<'m> ThreadContext<'m> {
     /// in the next 3 words.
     pub fn light(&mut self) -> Light {
         let base = self.loadi(0, header::START_LIGHT);
-        Light { position: self.load_vec3(base, 0), intensity: self.load_vec3(base, 3) }
+        Light {
+            position: self.vec3_in(base, 0, RegionKind::Light),
+            intensity: self.vec3_in(base, 3, RegionKind::Light),
+        }
     }
 }
 
@@ -333,16 +378,16 @@ impl CameraView<'_, '_> {
     pub fn make_ray(self, x: f32, y: f32) -> Ray {
         let ctx = self.ctx;
         ctx.stats.samples += 1;
-        let eye = ctx.load_vec3(self.base, camera::EYE);
-        let gaze = ctx.load_vec3(self.base, camera::GAZE);
-        let u = ctx.load_vec3(self.base, camera::U);
-        let v = ctx.load_vec3(self.base, camera::V);
+        let eye = ctx.vec3_in(self.base, camera::EYE, RegionKind::Camera);
+        let gaze = ctx.vec3_in(self.base, camera::GAZE, RegionKind::Camera);
+        let u = ctx.vec3_in(self.base, camera::U, RegionKind::Camera);
+        let v = ctx.vec3_in(self.base, camera::V, RegionKind::Camera);
         Ray::new(eye, (gaze + u * x + v * y).normalize(), RayKind::Camera)
     }
 
     /// The camera's eye point.
     pub fn eye(self) -> Vec3 {
-        self.ctx.load_vec3(self.base, camera::EYE)
+        self.ctx.vec3_in(self.base, camera::EYE, RegionKind::Camera)
     }
 }
 

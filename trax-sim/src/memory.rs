@@ -121,6 +121,7 @@ impl Region {
 #[derive(Clone, Debug, Default)]
 pub struct RegionMap {
     regions: Vec<Region>,
+    by_kind: [Option<Region>; RegionKind::COUNT],
 }
 
 impl RegionMap {
@@ -132,15 +133,21 @@ impl RegionMap {
         for pair in regions.windows(2) {
             assert!(pair[0].end <= pair[1].start, "memory regions overlap: {:?} and {:?}", pair[0], pair[1]);
         }
-        RegionMap { regions }
+        let mut by_kind = [None; RegionKind::COUNT];
+        for r in &regions {
+            by_kind[r.kind.index()] = Some(*r);
+        }
+        RegionMap { regions, by_kind }
     }
 
     pub fn regions(&self) -> &[Region] {
         &self.regions
     }
 
+    /// The region of `kind` (each kind occurs once), in constant time.
+    #[inline]
     pub fn get(&self, kind: RegionKind) -> Option<Region> {
-        self.regions.iter().copied().find(|r| r.kind == kind)
+        self.by_kind[kind.index()]
     }
 
     /// The region holding `addr`, or [`RegionKind::Unassigned`] for a gap.
@@ -150,6 +157,20 @@ impl RegionMap {
         match self.regions.get(i) {
             Some(r) if r.start <= addr => r.kind,
             _ => RegionKind::Unassigned,
+        }
+    }
+
+    /// The region holding `addr`; for a gap between regions (or past the last one), an
+    /// [`RegionKind::Unassigned`] region spanning the gap.
+    pub fn region_at(&self, addr: u32) -> Region {
+        let i = self.regions.partition_point(|r| r.end <= addr);
+        match self.regions.get(i) {
+            Some(r) if r.start <= addr => *r,
+            next => Region {
+                kind: RegionKind::Unassigned,
+                start: if i == 0 { 0 } else { self.regions[i - 1].end },
+                end: next.map_or(u32::MAX, |r| r.start),
+            },
         }
     }
 
@@ -306,6 +327,9 @@ mod tests {
         assert_eq!(map.classify(55), RegionKind::Unassigned);
         assert_eq!(map.classify(84), RegionKind::Materials);
         assert_eq!(map.classify(85), RegionKind::Unassigned);
+        assert_eq!(map.region_at(55), Region { kind: RegionKind::Unassigned, start: 54, end: 60 });
+        assert_eq!(map.region_at(90), Region { kind: RegionKind::Unassigned, start: 85, end: u32::MAX });
+        assert_eq!(map.region_at(43), Region { kind: RegionKind::Framebuffer, start: 42, end: 54 });
         assert_eq!(map.nearest(-3).unwrap().kind, RegionKind::Header);
         assert_eq!(map.nearest(90).unwrap().kind, RegionKind::Materials);
     }
