@@ -185,7 +185,7 @@ fn prepare_directory(file: &Path) -> Result<(), String> {
 pub fn progress_bar() -> ProgressBar {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
     let style =
-        ProgressStyle::with_template("{bar:40.cyan/blue} {percent:>3}%  elapsed {elapsed}  remaining {eta}  {msg}")
+        ProgressStyle::with_template("{wide_bar:.cyan/blue} {percent:>3}%  elapsed {elapsed}  remaining {eta}  {msg}")
             .expect("valid template");
     bar.set_style(style);
     bar
