@@ -386,6 +386,15 @@ fn available_memory_bytes() -> Option<u64> {
     Some(kib * 1024)
 }
 
+/// Refuses a layout whose memory (4 bytes a word) exceeds `available` bytes, if known.
+pub fn check_memory(layout: &Layout, available: Option<u64>) -> Result<(), LayoutError> {
+    let bytes = layout.memory_words as u64 * 4;
+    match available {
+        Some(available) if bytes > available => Err(LayoutError::OutOfMemory { bytes, available }),
+        _ => Ok(()),
+    }
+}
+
 /// A memory image ready to run.
 #[derive(Debug)]
 pub struct Image {
@@ -417,12 +426,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
         flat.nodes.len() as u32,
         flat.order.len() as u32,
     )?;
-    let bytes = layout.memory_words as u64 * 4;
-    if let Some(available) = available_memory_bytes()
-        && bytes > available
-    {
-        return Err(LayoutError::OutOfMemory { bytes, available });
-    }
+    check_memory(&layout, available_memory_bytes())?;
 
     let memory = Memory::new(layout.memory_words as usize);
     let hw = settings.hardware;

@@ -172,6 +172,8 @@ fn settings_are_checked_before_allocating() {
         Settings { height: 0, ..Settings::default() },
         Settings { num_samples: 0, ..Settings::default() },
         Settings { width: 1 << 20, ..Settings::default() },
+        Settings { num_samples: 1 << 30, ..Settings::default() },
+        Settings { ray_depth: u32::MAX, ..Settings::default() },
         Settings { epsilon: f32::NAN, ..Settings::default() },
     ] {
         let err = Machine::load(&scene, &s).unwrap_err().to_string();
@@ -184,6 +186,16 @@ fn settings_are_checked_before_allocating() {
     assert!(err.contains("32-bit signed addresses"), "{err}");
     let empty = common::scene(&[]);
     assert_eq!(Machine::load(&empty, &Settings::default()).unwrap_err().to_string(), "the scene has no triangles");
+}
+
+#[test]
+fn an_image_larger_than_free_memory_is_refused() {
+    // 8192 x 8192 needs 4·2^26 words = 1 GiB: refused with 512 MiB free, accepted with 2 GiB
+    let layout = Layout::compute(8192, 8192, 2, 1, 1).unwrap();
+    let err = trax_sim::layout::check_memory(&layout, Some(512 << 20)).unwrap_err().to_string();
+    assert!(err.contains("1.0 GiB") && err.contains("0.5 GiB"), "{err}");
+    assert!(trax_sim::layout::check_memory(&layout, Some(2 << 30)).is_ok());
+    assert!(trax_sim::layout::check_memory(&layout, None).is_ok());
 }
 
 #[test]
