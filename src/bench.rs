@@ -70,6 +70,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchResult, String> {
         ray_depth: 5,
         ..Settings::default()
     };
+    let settings = crate::render::with_heap(settings, entry.kernel)?;
     let options = RunOptions { seed: 0, threads: args.threads };
     let mut times = Vec::new();
     let mut stats = None;

@@ -107,6 +107,7 @@ impl RenderArgs {
                 thread_procs: self.num_thread_procs,
                 threads_per_proc: self.threads_per_proc,
             },
+            heap_words: 0,
         }
     }
 
@@ -167,6 +168,17 @@ fn with_extension(prefix: &Path, ext: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Validates `settings` and gives them the heap `kernel` asks for.
+pub fn with_heap(mut settings: Settings, kernel: &dyn Kernel) -> Result<Settings, String> {
+    settings.validate().map_err(|e| e.to_string())?;
+    let words = kernel.heap_words(&settings);
+    settings.heap_words = u32::try_from(words)
+        .ok()
+        .filter(|&w| w < i32::MAX as u32)
+        .ok_or_else(|| format!("the kernel needs a heap of {words} words at these settings: more than TRaX addresses reach; lower the resolution or the sample count"))?;
+    Ok(settings)
+}
+
 /// Makes sure the directory `file` goes into exists (creating it if need be).
 fn prepare_directory(file: &Path) -> Result<(), String> {
     let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) else {
@@ -216,8 +228,7 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
         Some(key) => kernels::find(key)?,
         None => kernels::default_entry(),
     };
-    let settings = args.settings();
-    settings.validate().map_err(|e| e.to_string())?;
+    let settings = with_heap(args.settings(), entry.kernel)?;
     if args.threads == Some(0) {
         return Err("--threads 0: give at least one host thread (or leave it out for all cores)".into());
     }

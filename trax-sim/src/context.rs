@@ -65,13 +65,13 @@ pub struct ThreadContext<'m> {
 }
 
 impl<'m> ThreadContext<'m> {
-    pub(crate) fn new(machine: &'m Machine, pixel: Pixel, hw: HardwareThread, seed: u64) -> Self {
+    pub(crate) fn new(machine: &'m Machine, pixel: Pixel, hw: HardwareThread, seed: u64, pass: u64) -> Self {
         let index = pixel.i as u64 * machine.width() as u64 + pixel.j as u64;
         ThreadContext {
             machine,
             pixel,
             hw,
-            rng: TraxRng::for_pixel(seed, index),
+            rng: TraxRng::for_pixel_pass(seed, index, pass),
             stats: Stats::default(),
             fault: None,
             output: String::new(),
@@ -344,6 +344,13 @@ impl<'m> ThreadContext<'m> {
             position: self.vec3_in(base, 0, RegionKind::Light),
             intensity: self.vec3_in(base, 3, RegionKind::Light),
         }
+    }
+}
+
+impl crate::rng::Uniform for ThreadContext<'_> {
+    /// `trax_rand()`.
+    fn uniform(&mut self) -> f32 {
+        self.trax_rand()
     }
 }
 

@@ -12,9 +12,10 @@
 //! costs → subtree sizes → rotated flags (one word a node each) → camera at end + 1 (34 words)
 //! → background at camera + 35 (3 floats, white) → light (3 floats of position, then, ours,
 //! 3 floats of intensity) → permutation table (512 ints) → Hammersley points (512 floats) →
-//! END (word 14), followed by the two queue words `mem[END] = mem[END+1] = END + 2`.
+//! END (word 14), followed by the two queue words `mem[END] = mem[END+1] = END + 2`, and the
+//! heap a kernel asked for (`Settings::heap_words`, zeroed).
 //!
-//! Memory holds exactly the image (TRaX allocates its configured `MEMORY` size, 2 GB by
+//! Memory holds exactly the image and the heap (TRaX allocates its configured `MEMORY` size, 2 GB by
 //! default); word 15 is the last valid address.
 
 use std::fmt;
@@ -121,6 +122,9 @@ pub struct Settings {
     /// The camera's far distance (`--far-value`).
     pub far: f32,
     pub hardware: Hardware,
+    /// Words of free memory after the image (region "heap", from `END + 2` to word 15),
+    /// for kernels that keep data between passes. TRaX's memory is all free past END.
+    pub heap_words: u32,
 }
 
 impl Default for Settings {
@@ -133,6 +137,7 @@ impl Default for Settings {
             epsilon: 1e-4,
             far: 1000.0,
             hardware: Hardware::default(),
+            heap_words: 0,
         }
     }
 }
@@ -254,15 +259,26 @@ pub struct Layout {
     pub hammersley: u32,
     /// Word 14: the first word after the image (the queue head).
     pub end: u32,
-    /// Words of memory in all (`END + 2`).
+    /// Start of the heap (`END + 2`) and its size.
+    pub heap: u32,
+    pub heap_words: u32,
+    /// Words of memory in all (`END + 2 + heap_words`).
     pub memory_words: u32,
 }
 
 impl Layout {
     /// Computes the addresses for an image of `width`·`height` pixels with `materials`
-    /// materials (the default grey included), `nodes` BVH nodes and `triangles` triangles.
-    /// Fails, without allocating, if the image would not fit 32-bit signed addresses.
-    pub fn compute(width: u32, height: u32, materials: u32, nodes: u32, triangles: u32) -> Result<Layout, LayoutError> {
+    /// materials (the default grey included), `nodes` BVH nodes, `triangles` triangles and a
+    /// heap of `heap_words`. Fails, without allocating, if the image would not fit 32-bit
+    /// signed addresses.
+    pub fn compute(
+        width: u32,
+        height: u32,
+        materials: u32,
+        nodes: u32,
+        triangles: u32,
+        heap_words: u32,
+    ) -> Result<Layout, LayoutError> {
         let wh = width as u64 * height as u64;
         let (m, n, t) = (materials as u64, nodes as u64, triangles as u64);
         let framebuffer = FRAMEBUFFER as u64;
@@ -284,7 +300,8 @@ impl Layout {
         let permutation = light + LIGHT_WORDS as u64;
         let hammersley = permutation + PERMUTATION_WORDS as u64;
         let end = hammersley + (HAMMERSLEY_POINTS * HAMMERSLEY_DIMS) as u64;
-        let memory_words = end + 2;
+        let heap = end + 2;
+        let memory_words = heap + heap_words as u64;
         if memory_words > i32::MAX as u64 {
             return Err(LayoutError::TooLarge { words: memory_words });
         }
@@ -310,6 +327,8 @@ impl Layout {
             permutation: w(permutation),
             hammersley: w(hammersley),
             end: w(end),
+            heap: w(heap),
+            heap_words,
             memory_words: w(memory_words),
         })
     }
@@ -337,6 +356,7 @@ impl Layout {
             r(RegionKind::Permutation, self.permutation, PERMUTATION_WORDS as u32),
             r(RegionKind::Hammersley, self.hammersley, (HAMMERSLEY_POINTS * HAMMERSLEY_DIMS) as u32),
             r(RegionKind::Queue, self.end, 2),
+            r(RegionKind::Heap, self.heap, self.heap_words),
         ])
     }
 }
@@ -425,6 +445,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
         materials.len() as u32,
         flat.nodes.len() as u32,
         flat.order.len() as u32,
+        settings.heap_words,
     )?;
     check_memory(&layout, available_memory_bytes())?;
 

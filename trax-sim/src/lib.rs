@@ -26,6 +26,7 @@
 
 pub mod bvh;
 pub mod camera;
+pub mod chi2;
 pub mod context;
 pub mod layout;
 pub mod machine;
@@ -43,6 +44,7 @@ pub mod prelude {
     pub use crate::layout::{Hardware, Settings};
     pub use crate::machine::Machine;
     pub use crate::ray::{Hit, Ray, RayKind};
+    pub use crate::rng::Uniform;
     pub use crate::runner::{Kernel, RunOptions, RunResult, run};
     pub use crate::scene::{ScenePaths, load_scene};
     pub use crate::stats::Stats;

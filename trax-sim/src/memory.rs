@@ -34,12 +34,15 @@ pub enum RegionKind {
     Permutation,
     Hammersley,
     Queue,
+    /// Free memory after the image, for kernels that keep data between passes (TRaX's
+    /// `traxMalloc` heap lies there too).
+    Heap,
     /// Words inside memory that belong to no region (alignment padding, the word after END).
     Unassigned,
 }
 
 impl RegionKind {
-    pub const COUNT: usize = 19;
+    pub const COUNT: usize = 20;
     pub const ALL: [RegionKind; Self::COUNT] = [
         RegionKind::Header,
         RegionKind::Framebuffer,
@@ -59,6 +62,7 @@ impl RegionKind {
         RegionKind::Permutation,
         RegionKind::Hammersley,
         RegionKind::Queue,
+        RegionKind::Heap,
         RegionKind::Unassigned,
     ];
 
@@ -82,6 +86,7 @@ impl RegionKind {
             RegionKind::Permutation => "permutation table",
             RegionKind::Hammersley => "Hammersley points",
             RegionKind::Queue => "queue head/tail",
+            RegionKind::Heap => "heap",
             RegionKind::Unassigned => "unassigned",
         }
     }

@@ -5,6 +5,18 @@
 //! own PCG32 stream (O'Neill's `pcg32`, XSH-RR output), keyed by `(seed, pixel)`: the numbers a
 //! pixel draws depend on nothing else, so an image is identical at any thread count.
 
+/// A source of uniform numbers in [0, 1): what sampling routines that loop (rejection
+/// sampling) take, so they run on `trax_rand` in a kernel and on a plain generator in tests.
+pub trait Uniform {
+    fn uniform(&mut self) -> f32;
+}
+
+impl Uniform for TraxRng {
+    fn uniform(&mut self) -> f32 {
+        self.next_f32()
+    }
+}
+
 /// A PCG32 generator: 64-bit LCG state, 32-bit permuted output.
 #[derive(Clone, Debug)]
 pub struct TraxRng {
@@ -31,6 +43,12 @@ impl TraxRng {
         rng.state = rng.state.wrapping_add(key);
         rng.next_u32();
         rng
+    }
+
+    /// The stream of pixel `pixel` in pass `pass` of a multi-pass kernel; pass 0 is
+    /// [`TraxRng::for_pixel`].
+    pub fn for_pixel_pass(seed: u64, pixel: u64, pass: u64) -> Self {
+        if pass == 0 { Self::for_pixel(seed, pixel) } else { Self::for_pixel(mix64(seed ^ mix64(!pass)), pixel) }
     }
 
     #[inline]

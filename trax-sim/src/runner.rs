@@ -18,8 +18,29 @@ use crate::machine::Machine;
 use crate::stats::Stats;
 
 /// A kernel shades one pixel: the body of the lecture's "for each pixel (i, j)".
+///
+/// A kernel may make several passes over the image (a filter that splats samples into
+/// neighbouring pixels stores them in pass 0 and gathers them in pass 1): pass `k + 1` starts
+/// when pass `k` has finished for every pixel, as after a TRaX whole-chip `barrier`. Data
+/// between passes lives in the heap the kernel asks for.
 pub trait Kernel: Sync {
     fn shade(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel);
+
+    /// Passes over the image (at least 1).
+    fn passes(&self) -> usize {
+        1
+    }
+
+    /// Pass `pass` for `pixel`; pass 0 is [`Kernel::shade`].
+    fn shade_pass(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel, pass: usize) {
+        debug_assert_eq!(pass, 0, "a one-pass kernel runs pass 0 only");
+        self.shade(ctx, pixel)
+    }
+
+    /// Heap words the kernel needs with these settings (see [`crate::layout::Settings::heap_words`]).
+    fn heap_words(&self, _settings: &crate::layout::Settings) -> u64 {
+        0
+    }
 }
 
 impl<F> Kernel for F
@@ -107,8 +128,10 @@ pub fn run(
     let host_threads = pool.current_num_threads();
 
     let (w, h) = (machine.width() as u64, machine.height() as u64);
-    let total = w * h;
-    let blocks = total.div_ceil(BLOCK);
+    let pixels = w * h;
+    let passes = kernel.passes().max(1) as u64;
+    let total = pixels * passes;
+    let blocks_per_pass = pixels.div_ceil(BLOCK);
     // The lowest block that faulted: blocks after it are skipped, blocks before it still run,
     // so the error reported is the first fault in pixel order whatever the scheduling.
     let first_fault = AtomicU64::new(u64::MAX);
@@ -116,38 +139,49 @@ pub fn run(
     let rays = AtomicU64::new(0);
     let start = Instant::now();
 
-    let results: Vec<(Stats, String, Option<KernelFault>)> = pool.install(|| {
-        (0..blocks)
-            .into_par_iter()
-            .map(|b| {
-                let mut stats = Stats::default();
-                let mut output = String::new();
-                if b > first_fault.load(Ordering::Relaxed) {
-                    return (stats, output, None);
-                }
-                let range = b * BLOCK..((b + 1) * BLOCK).min(total);
-                let n = range.end - range.start;
-                for p in range {
-                    let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
-                    let mut ctx = ThreadContext::new(machine, pixel, hardware_thread(machine, p), options.seed);
-                    kernel.shade(&mut ctx, pixel);
-                    ctx.stats.pixels += 1;
-                    stats.merge(&ctx.stats);
-                    output.push_str(&ctx.output);
-                    if let Some(fault) = ctx.fault {
-                        first_fault.fetch_min(b, Ordering::Relaxed);
-                        return (stats, output, Some(fault));
+    let mut results: Vec<(Stats, String, Option<KernelFault>)> = Vec::new();
+    for pass in 0..passes {
+        let first_block = pass * blocks_per_pass;
+        let pass_results: Vec<(Stats, String, Option<KernelFault>)> = pool.install(|| {
+            (first_block..first_block + blocks_per_pass)
+                .into_par_iter()
+                .map(|b| {
+                    let mut stats = Stats::default();
+                    let mut output = String::new();
+                    if b > first_fault.load(Ordering::Relaxed) {
+                        return (stats, output, None);
                     }
-                }
-                let d = done.fetch_add(n, Ordering::Relaxed) + n;
-                let r = rays.fetch_add(stats.rays.total(), Ordering::Relaxed) + stats.rays.total();
-                if let Some(report) = progress {
-                    report(Progress { pixels_done: d, pixels_total: total, rays: r, elapsed: start.elapsed() });
-                }
-                (stats, output, None)
-            })
-            .collect()
-    });
+                    let local = b - first_block;
+                    let range = local * BLOCK..((local + 1) * BLOCK).min(pixels);
+                    let n = range.end - range.start;
+                    for p in range {
+                        let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
+                        let hw = hardware_thread(machine, p);
+                        let mut ctx = ThreadContext::new(machine, pixel, hw, options.seed, pass);
+                        kernel.shade_pass(&mut ctx, pixel, pass as usize);
+                        ctx.stats.pixels += (pass == 0) as u64;
+                        stats.merge(&ctx.stats);
+                        output.push_str(&ctx.output);
+                        if let Some(fault) = ctx.fault {
+                            first_fault.fetch_min(b, Ordering::Relaxed);
+                            return (stats, output, Some(fault));
+                        }
+                    }
+                    let d = done.fetch_add(n, Ordering::Relaxed) + n;
+                    let r = rays.fetch_add(stats.rays.total(), Ordering::Relaxed) + stats.rays.total();
+                    if let Some(report) = progress {
+                        report(Progress { pixels_done: d, pixels_total: total, rays: r, elapsed: start.elapsed() });
+                    }
+                    (stats, output, None)
+                })
+                .collect()
+        });
+        let faulted = pass_results.iter().any(|r| r.2.is_some());
+        results.extend(pass_results);
+        if faulted {
+            break;
+        }
+    }
 
     let mut stats = Stats::default();
     let mut output = String::new();
@@ -159,6 +193,6 @@ pub fn run(
         output.push_str(&o);
     }
     // Each hardware thread's last atomicinc(0) found the queue empty.
-    machine.globals().set(0, (total + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
+    machine.globals().set(0, (pixels + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
     Ok(RunResult { stats, output, elapsed: start.elapsed(), host_threads })
 }

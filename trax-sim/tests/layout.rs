@@ -20,6 +20,7 @@ fn machine() -> Machine {
         epsilon: 0.25,
         far: 1000.0,
         hardware: Hardware { num_l2s: 1, num_tms: 2, thread_procs: 4, threads_per_proc: 1 },
+        heap_words: 0,
     };
     Machine::load(&scene, &settings).unwrap()
 }
@@ -134,6 +135,17 @@ fn records_hold_their_trax_meaning() {
 }
 
 #[test]
+fn the_heap_follows_the_queue_words() {
+    let scene = common::scene(&[[Vec3::ZERO, Vec3::X, Vec3::Y]]);
+    let m = Machine::load(&scene, &Settings { width: 4, height: 2, heap_words: 100, ..Settings::default() }).unwrap();
+    let l = m.layout();
+    assert_eq!(l.heap, l.end + 2);
+    assert_eq!(l.memory_words, l.heap + 100);
+    assert_eq!(m.memory().read_i32(15) as u32, l.memory_words - 1);
+    assert_eq!(m.regions().classify(l.heap + 99), RegionKind::Heap);
+}
+
+#[test]
 fn permutation_is_a_permutation() {
     let mut seen = [false; 256];
     for &p in &PERLIN_PERMUTATION {
@@ -144,8 +156,10 @@ fn permutation_is_a_permutation() {
 
 #[test]
 fn regions_do_not_overlap_and_cover_the_image() {
-    for (w, h, mats, nodes, tris) in [(4, 2, 2, 1, 1), (1, 1, 1, 1, 1), (640, 480, 9, 301, 150), (3, 7, 1, 5, 3)] {
-        let layout = Layout::compute(w, h, mats, nodes, tris).unwrap();
+    for (w, h, mats, nodes, tris, heap) in
+        [(4, 2, 2, 1, 1, 0), (1, 1, 1, 1, 1, 0), (640, 480, 9, 301, 150, 0), (3, 7, 1, 5, 3, 100)]
+    {
+        let layout = Layout::compute(w, h, mats, nodes, tris, heap).unwrap();
         let map = layout.regions();
         let regions = map.regions();
         for pair in regions.windows(2) {
@@ -191,7 +205,7 @@ fn settings_are_checked_before_allocating() {
 #[test]
 fn an_image_larger_than_free_memory_is_refused() {
     // 8192 x 8192 needs 4·2^26 words = 1 GiB: refused with 512 MiB free, accepted with 2 GiB
-    let layout = Layout::compute(8192, 8192, 2, 1, 1).unwrap();
+    let layout = Layout::compute(8192, 8192, 2, 1, 1, 0).unwrap();
     let err = trax_sim::layout::check_memory(&layout, Some(512 << 20)).unwrap_err().to_string();
     assert!(err.contains("1.0 GiB") && err.contains("0.5 GiB"), "{err}");
     assert!(trax_sim::layout::check_memory(&layout, Some(2 << 30)).is_ok());

@@ -141,3 +141,57 @@ fn pixels_go_to_hardware_threads_round_robin() {
     // each hardware thread's final atomicinc(0) returned W·H or more
     assert_eq!(m.globals().read(0), 64 + 128);
 }
+
+/// Pass 0 stores a random number per pixel in the heap; pass 1 reads its right neighbour's.
+struct TwoPass;
+
+impl Kernel for TwoPass {
+    fn shade(&self, _ctx: &mut ThreadContext, _px: Pixel) {
+        unreachable!("the runner calls shade_pass")
+    }
+    fn passes(&self) -> usize {
+        2
+    }
+    fn shade_pass(&self, ctx: &mut ThreadContext, px: Pixel, pass: usize) {
+        let heap = ctx.loadi(0, trax_sim::layout::header::END_MEMORY) + 2;
+        let w = ctx.width();
+        let p = px.i as i32 * w + px.j as i32;
+        let r = ctx.trax_rand();
+        if pass == 0 {
+            ctx.storef(r, heap, p);
+        } else {
+            let right = px.i as i32 * w + (px.j as i32 + 1) % w;
+            let neighbour = ctx.loadf(heap, right);
+            let own = ctx.loadf(heap, p);
+            ctx.image().set(px.i, px.j, Vec3::new(neighbour, own, r));
+        }
+    }
+    fn heap_words(&self, s: &Settings) -> u64 {
+        s.width as u64 * s.height as u64
+    }
+}
+
+#[test]
+fn a_second_pass_sees_all_of_the_first() {
+    let scene = common::scene(&[[Vec3::ZERO, Vec3::X, Vec3::Y]]);
+    let mut images = Vec::new();
+    for threads in [1, 2, 8] {
+        let mut settings = Settings { width: 40, height: 30, ..Settings::default() };
+        settings.heap_words = TwoPass.heap_words(&settings) as u32;
+        let m = Machine::load(&scene, &settings).unwrap();
+        let r = run(&m, &TwoPass, &RunOptions { seed: 5, threads: Some(threads) }, None).unwrap();
+        assert_eq!(r.stats.pixels, 1200);
+        assert_eq!(r.stats.trax_rand_calls, 2400);
+        let fb = m.framebuffer();
+        for i in 0..30 {
+            for j in 0..40 {
+                let c = fb[i * 40 + j];
+                assert_eq!(c.x, fb[i * 40 + (j + 1) % 40].y, "pixel ({i}, {j}) read its neighbour's pass-0 value");
+                assert_ne!(c.y, c.z, "pass 1 draws other numbers than pass 0");
+            }
+        }
+        images.push(m.framebuffer_words());
+    }
+    assert_eq!(images[0], images[1]);
+    assert_eq!(images[0], images[2]);
+}
