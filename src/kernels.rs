@@ -28,6 +28,12 @@ pub fn all() -> Vec<Entry> {
             summary: "diagnostic: diffuse colour lit from the eye, plus emission",
             kernel: &eyelight,
         },
+        Entry {
+            number: Some(1),
+            name: "pixel-sampling",
+            summary: "one random sample in each pixel; direct light, hard shadows, constant ambient",
+            kernel: &step01_pixel_sampling::kernel,
+        },
     ]
 }
 
