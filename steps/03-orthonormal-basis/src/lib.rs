@@ -1,0 +1,188 @@
+//! Step 03: an orthonormal basis built around the surface normal (slides 19-23).
+//!
+//! # Why a basis
+//!
+//! A path tracer continues a path from a hit point in a random direction of the hemisphere
+//! above the surface. Routines that draw such directions are simplest to write for one fixed
+//! hemisphere, the one around +z: they return a local vector `(u, v, w)` with `w >= 0`. To use
+//! that vector at a hit point we need a frame `(x, y, z)` attached to the surface, with `z` the
+//! normal and `x`, `y` two unit tangents, all three mutually perpendicular. The local vector
+//! then lands in the world as `u·x + v·y + w·z`; the frame does for the surface what the
+//! camera's `U`, `V` and gaze do for the image plane.
+//!
+//! # The construction
+//!
+//! The lecture builds the frame from the normal `n` (assumed unit length) with cross products:
+//!
+//! 1. `z = n`.
+//! 2. A cross product `n × a` is perpendicular to `n` for any `a`, but it vanishes when `a` is
+//!    parallel to `n`. So pick for `a` the coordinate axis along which `n` is smallest: that
+//!    axis is as far from `n` as a coordinate axis can be.
+//! 3. `x = normalize(n × a)`.
+//! 4. `y = n × x`. It needs no normalisation: `n` and `x` are perpendicular unit vectors.
+//!
+//! The frame is right-handed: `x × y = x × (n × x) = n (x·x) - x (x·n) = n`.
+//!
+//! # The pitfall in the slide
+//!
+//! Slide 21 chooses the axis by comparing the components themselves
+//! (`N.x < N.y && N.x < N.z`, ...), not their sizes. That picks the axis of the most
+//! *negative* component, which is the axis closest to `-n` whenever that component is large.
+//! For `n = (-1, 0, 0)` it picks `(1, 0, 0)`: then `n × a = 0`, and normalising the zero vector
+//! divides 0 by 0, so every component of `x` (and then of `y`) is NaN. The same happens for
+//! `(0, -1, 0)` and `(0, 0, -1)`, which are the floor seen from below, a ceiling, a wall: common
+//! normals. [`slide_axis`] keeps the slide's comparison so the failure can be shown:
+//!
+//! ```
+//! use step03_orthonormal_basis::{slide_axis, smallest_axis};
+//! use trax_sim::prelude::Vec3;
+//!
+//! let n = Vec3::new(-1.0, 0.0, 0.0);
+//! let a = slide_axis(n);
+//! assert_eq!(a, Vec3::X); // parallel to n
+//! assert_eq!(n.cross(a), Vec3::ZERO);
+//! assert!(n.cross(a).normalize().is_nan()); // 0 / 0
+//!
+//! // Comparing magnitudes picks an axis n is perpendicular to.
+//! assert_eq!(smallest_axis(n), Vec3::Z);
+//! ```
+//!
+//! [`smallest_axis`], which [`Onb::from_normal`] uses, compares `|n.x|`, `|n.y|`, `|n.z|` and
+//! otherwise keeps the slide's if / else-if / else order (so ties go the same way). The axis
+//! it picks carries the smallest component of a unit vector, at most `1/√3` in size, so
+//! `|n × a| >= √(2/3)` and the normalisation is always safe.
+//!
+//! # A branch-free alternative
+//!
+//! [`Onb::from_normal_duff`] is the construction of Duff et al., "Building an Orthonormal
+//! Basis, Revisited" (JCGT 2017): closed-form tangents with one `copysign` and no axis choice,
+//! accurate right up to `n = -z`. It is provided, for comparison; the tests hold both
+//! constructions to the same accuracy.
+//!
+//! # Your part
+//!
+//! Write the bodies of [`smallest_axis`], [`Onb::from_normal`], [`Onb::to_world`] and
+//! [`Onb::to_local`]. Then render [`kernel`]: the tangent `x` shown as a colour. Every face
+//! of the Cornell box is flat, so each face should come out in one solid colour, and a colour
+//! that is not finite means a broken basis.
+
+use trax_sim::prelude::*;
+
+/// An orthonormal frame: `z` is the surface normal, `x` and `y` are tangents, and
+/// `x × y = z` (right-handed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Onb {
+    pub x: Vec3,
+    pub y: Vec3,
+    pub z: Vec3,
+}
+
+impl Onb {
+    /// The lecture's frame around the unit normal `n` (slides 20-22), with the axis chosen by
+    /// [`smallest_axis`]: `z = n` exactly, `x = normalize(n × axis)`, `y = n × x`.
+    pub fn from_normal(n: Vec3) -> Onb {
+        // BEGIN SOLUTION
+        let x = n.cross(smallest_axis(n)).normalize();
+        Onb { x, y: n.cross(x), z: n }
+        // END SOLUTION
+    }
+
+    /// The frame of Duff, Burgess, Christensen, Hery, Kensler, Liani and Villemin, "Building an
+    /// Orthonormal Basis, Revisited" (JCGT 6(1), 2017): no branch on the axis, and
+    /// `copysign`, so that `n.z = -0.0` counts as the lower hemisphere and never divides by
+    /// zero. `z = n` exactly; the frame is right-handed. Provided code, not part of the step.
+    pub fn from_normal_duff(n: Vec3) -> Onb {
+        let sign = 1.0f32.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        Onb {
+            x: Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+            y: Vec3::new(b, sign + n.y * n.y * a, -n.y),
+            z: n,
+        }
+    }
+
+    /// A vector given in this frame's coordinates, in world coordinates:
+    /// `x·v.x + y·v.y + z·v.z`. A direction sampled around +z becomes one around the normal.
+    pub fn to_world(&self, v: Vec3) -> Vec3 {
+        // BEGIN SOLUTION
+        self.x * v.x + self.y * v.y + self.z * v.z
+        // END SOLUTION
+    }
+
+    /// A world vector in this frame's coordinates: its projections on `x`, `y` and `z`. The
+    /// inverse of [`Onb::to_world`], since the frame is orthonormal.
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        // BEGIN SOLUTION
+        Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+        // END SOLUTION
+    }
+}
+
+/// The axis slide 21 picks, comparing the raw components of `n`. **Wrong** for normals with a
+/// large negative component: for `(-1, 0, 0)` it returns `(1, 0, 0)`, parallel to `n`, and the
+/// basis built from it is NaN. Kept to show the failure; use [`smallest_axis`].
+pub fn slide_axis(n: Vec3) -> Vec3 {
+    if n.x < n.y && n.x < n.z {
+        Vec3::X
+    } else if n.y < n.z {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    }
+}
+
+/// The coordinate axis along which `n` has its smallest component in magnitude: the slide's
+/// if / else-if / else chain on `|n.x|`, `|n.y|`, `|n.z|`. For a unit `n` the result is never
+/// close to parallel to `n`.
+pub fn smallest_axis(n: Vec3) -> Vec3 {
+    // BEGIN SOLUTION
+    let a = n.abs();
+    if a.x < a.y && a.x < a.z {
+        Vec3::X
+    } else if a.y < a.z {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    }
+    // END SOLUTION
+}
+
+/// The visualisation for slides 19-23: at the first hit through the pixel centre, the tangent
+/// `x` of [`Onb::from_normal`] around the geometric normal (turned to face the ray), as the
+/// colour `x·0.5 + 0.5`; the background where the ray misses.
+///
+/// A face whose normal is ±y (floor, ceiling, block tops) has `x` in the horizontal plane, so
+/// its green channel is exactly 0.5: a quick check that `x` is perpendicular to the normal.
+///
+/// The kernel traces `--num-samples` rays through the pixel centre and stores their mean,
+/// like the front end's diagnostic kernels: every ray is the same (no anti-aliasing, which
+/// would only blur the edges between faces), but the workload, and the ray count in the
+/// report, grow with the sample count as in the other steps.
+pub fn kernel(ctx: &mut ThreadContext, px: Pixel) {
+    show_tangent(ctx, px, |onb| onb.x);
+}
+
+/// As [`kernel`], but shows the second tangent `y`.
+pub fn kernel_y(ctx: &mut ThreadContext, px: Pixel) {
+    show_tangent(ctx, px, |onb| onb.y);
+}
+
+fn show_tangent(ctx: &mut ThreadContext, px: Pixel, tangent: fn(&Onb) -> Vec3) {
+    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
+    let x = 2.0 * (px.j as f32 - w / 2.0 + 0.5) / w;
+    let y = 2.0 * (px.i as f32 - h / 2.0 + 0.5) / h;
+    let samples = ctx.num_samples();
+    let mut sum = Vec3::ZERO;
+    for _ in 0..samples {
+        let ray = ctx.camera().make_ray(x, y);
+        sum += match ctx.bvh().intersect(&ray) {
+            Some(hit) => {
+                let normal = if hit.normal.dot(ray.dir) > 0.0 { -hit.normal } else { hit.normal };
+                tangent(&Onb::from_normal(normal)) * 0.5 + Vec3::splat(0.5)
+            }
+            None => ctx.background(),
+        };
+    }
+    ctx.image().set(px.i, px.j, sum / samples as f32);
+}
