@@ -34,6 +34,24 @@ pub fn all() -> Vec<Entry> {
             summary: "one random sample in each pixel; direct light, hard shadows, constant ambient",
             kernel: &step01_pixel_sampling::kernel,
         },
+        Entry {
+            number: None,
+            name: "tent-filter",
+            summary: "step 02's extra credit: samples splatted with a tent filter of radius 1 pixel",
+            kernel: &step02_box_filter::TENT,
+        },
+        Entry {
+            number: None,
+            name: "gaussian-filter",
+            summary: "step 02's extra credit: samples splatted with a Gaussian (radius 1.5, sigma 0.5)",
+            kernel: &step02_box_filter::GAUSSIAN,
+        },
+        Entry {
+            number: Some(2),
+            name: "box-filter",
+            summary: "--num-samples random samples a pixel, averaged (box filter)",
+            kernel: &step02_box_filter::kernel,
+        },
     ]
 }
 
