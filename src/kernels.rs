@@ -35,6 +35,12 @@ pub fn all() -> Vec<Entry> {
             kernel: &step01_pixel_sampling::kernel,
         },
         Entry {
+            number: Some(2),
+            name: "box-filter",
+            summary: "--num-samples random samples a pixel, averaged (box filter)",
+            kernel: &step02_box_filter::kernel,
+        },
+        Entry {
             number: None,
             name: "tent-filter",
             summary: "step 02's extra credit: samples splatted with a tent filter of radius 1 pixel",
@@ -46,18 +52,17 @@ pub fn all() -> Vec<Entry> {
             summary: "step 02's extra credit: samples splatted with a Gaussian (radius 1.5, sigma 0.5)",
             kernel: &step02_box_filter::GAUSSIAN,
         },
-        Entry {
-            number: Some(2),
-            name: "box-filter",
-            summary: "--num-samples random samples a pixel, averaged (box filter)",
-            kernel: &step02_box_filter::kernel,
-        },
     ]
 }
 
-/// The most advanced kernel available: the last step, or the eye-light diagnostic.
+/// The most advanced kernel available: the step with the highest number, or the eye-light
+/// diagnostic if there is none.
 pub fn default_entry() -> Entry {
-    all().pop().expect("there is at least one kernel")
+    let mut all = all();
+    match all.iter().enumerate().filter_map(|(k, e)| e.number.map(|n| (n, k))).max() {
+        Some((_, k)) => all.swap_remove(k),
+        None => all.swap_remove(all.iter().position(|e| e.name == "eyelight").expect("the eye-light diagnostic")),
+    }
 }
 
 /// Finds a kernel by lesson number or name.
