@@ -30,8 +30,9 @@
 //! *negative* component, which is the axis closest to `-n` whenever that component is large.
 //! For `n = (-1, 0, 0)` it picks `(1, 0, 0)`: then `n × a = 0`, and normalising the zero vector
 //! divides 0 by 0, so every component of `x` (and then of `y`) is NaN. The same happens for
-//! `(0, -1, 0)` and `(0, 0, -1)`, which are the floor seen from below, a ceiling, a wall: common
-//! normals. [`slide_axis`] keeps the slide's comparison so the failure can be shown:
+//! `(0, -1, 0)` and `(0, 0, -1)`. These are no corner cases: in the Cornell box the ceiling,
+//! the back wall and one side wall face the camera with exactly these normals. [`slide_axis`]
+//! keeps the slide's comparison so the failure can be shown:
 //!
 //! ```
 //! use step03_orthonormal_basis::{slide_axis, smallest_axis};
@@ -56,15 +57,15 @@
 //!
 //! [`Onb::from_normal_duff`] is the construction of Duff et al., "Building an Orthonormal
 //! Basis, Revisited" (JCGT 2017): closed-form tangents with one `copysign` and no axis choice,
-//! accurate right up to `n = -z`. It is provided, for comparison; the tests hold both
+//! accurate right up to `n = -z`. It is provided for comparison; the tests hold both
 //! constructions to the same accuracy.
 //!
 //! # Your part
 //!
 //! Write the bodies of [`smallest_axis`], [`Onb::from_normal`], [`Onb::to_world`] and
-//! [`Onb::to_local`]. Then render [`kernel`]: the tangent `x` shown as a colour. Every face
-//! of the Cornell box is flat, so each face should come out in one solid colour, and a colour
-//! that is not finite means a broken basis.
+//! [`Onb::to_local`]. Then render [`kernel`]: the tangent `x` shown as a colour. The box is
+//! made of flat triangles, so each wall, block face and the floor comes out in a flat colour;
+//! a black wall means a NaN basis (the PNG writer shows NaN as 0).
 
 use trax_sim::prelude::*;
 
@@ -88,9 +89,10 @@ impl Onb {
     }
 
     /// The frame of Duff, Burgess, Christensen, Hery, Kensler, Liani and Villemin, "Building an
-    /// Orthonormal Basis, Revisited" (JCGT 6(1), 2017): no branch on the axis, and
-    /// `copysign`, so that `n.z = -0.0` counts as the lower hemisphere and never divides by
-    /// zero. `z = n` exactly; the frame is right-handed. Provided code, not part of the step.
+    /// Orthonormal Basis, Revisited" (JCGT 6(1), 2017): no branch on the axis. The sign of
+    /// `n.z` comes from `copysign`, which gives ±1 for ±0.0 too (a sign function that returns 0
+    /// there would divide by zero), so `sign + n.z` is never smaller than 1 in size. `z = n`
+    /// exactly; the frame is right-handed. Provided code, not part of the step.
     pub fn from_normal_duff(n: Vec3) -> Onb {
         let sign = 1.0f32.copysign(n.z);
         let a = -1.0 / (sign + n.z);
@@ -158,7 +160,7 @@ pub fn smallest_axis(n: Vec3) -> Vec3 {
 /// The kernel traces `--num-samples` rays through the pixel centre and stores their mean,
 /// like the front end's diagnostic kernels: every ray is the same (no anti-aliasing, which
 /// would only blur the edges between faces), but the workload, and the ray count in the
-/// report, grow with the sample count as in the other steps.
+/// report, grow with the sample count.
 pub fn kernel(ctx: &mut ThreadContext, px: Pixel) {
     show_tangent(ctx, px, |onb| onb.x);
 }
