@@ -30,8 +30,9 @@
 //! *negative* component, which is the axis closest to `-n` whenever that component is large.
 //! For `n = (-1, 0, 0)` it picks `(1, 0, 0)`: then `n × a = 0`, and normalising the zero vector
 //! divides 0 by 0, so every component of `x` (and then of `y`) is NaN. The same happens for
-//! `(0, -1, 0)` and `(0, 0, -1)`. These are no corner cases: in the Cornell box the ceiling,
-//! the back wall and one side wall face the camera with exactly these normals. [`slide_axis`]
+//! `(0, -1, 0)` and `(0, 0, -1)`. These are no corner cases: in the Cornell box the ceiling and
+//! the back wall face the camera with exactly these normals, and the red wall's is less than a
+//! degree from `-x`, where the slide's axis leaves a cross product only 0.013 long. [`slide_axis`]
 //! keeps the slide's comparison so the failure can be shown:
 //!
 //! ```
