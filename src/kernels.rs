@@ -42,6 +42,12 @@ pub fn all() -> Vec<Entry> {
         },
         Entry {
             number: None,
+            name: "jittered",
+            summary: "step 02 with jittered samples: floor(sqrt(N))² strata, one sample in each",
+            kernel: &step02_box_filter::kernel_jittered,
+        },
+        Entry {
+            number: None,
             name: "tent-filter",
             summary: "step 02's extra credit: samples splatted with a tent filter of radius 1 pixel",
             kernel: &step02_box_filter::TENT,
@@ -51,6 +57,18 @@ pub fn all() -> Vec<Entry> {
             name: "gaussian-filter",
             summary: "step 02's extra credit: samples splatted with a Gaussian (radius 1.5, sigma 0.5)",
             kernel: &step02_box_filter::GAUSSIAN,
+        },
+        Entry {
+            number: Some(3),
+            name: "orthonormal-basis",
+            summary: "the tangent X of the basis built on each hit's normal, as a colour",
+            kernel: &step03_orthonormal_basis::kernel,
+        },
+        Entry {
+            number: None,
+            name: "orthonormal-basis-y",
+            summary: "step 03's bitangent Y as a colour",
+            kernel: &step03_orthonormal_basis::kernel_y,
         },
     ]
 }

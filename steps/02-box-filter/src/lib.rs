@@ -56,6 +56,23 @@ pub fn box_filter(ctx: &mut ThreadContext, px: Pixel, mut shade: impl FnMut(&mut
     // END SOLUTION
 }
 
+/// The box filter over jittered samples: `k x k` strata, `k = floor(sqrt(num_samples))`, one
+/// sample in each (so `k²` samples; 15 samples use 9). Same mean as [`box_filter`], less noise.
+pub fn box_filter_jittered(
+    ctx: &mut ThreadContext,
+    px: Pixel,
+    mut shade: impl FnMut(&mut ThreadContext, &Ray) -> Vec3,
+) -> Vec3 {
+    let k = (ctx.num_samples().max(1) as f32).sqrt().floor() as u32;
+    let mut result = Vec3::ZERO;
+    for index in 0..k * k {
+        let (x, y) = step01_pixel_sampling::jittered_sample(ctx, px, index, k);
+        let ray = ctx.camera().make_ray(x, y);
+        result += shade(ctx, &ray);
+    }
+    result / (k * k) as f32
+}
+
 /// Step 01's shading of a camera ray: trace it, then direct light, ambient and emission.
 pub fn shade_direct(ctx: &mut ThreadContext, ray: &Ray) -> Vec3 {
     let hit = ctx.bvh().intersect(ray);
@@ -65,6 +82,12 @@ pub fn shade_direct(ctx: &mut ThreadContext, ray: &Ray) -> Vec3 {
 /// Step 02's kernel: `--num-samples` random samples a pixel, box filtered.
 pub fn kernel(ctx: &mut ThreadContext, px: Pixel) {
     let color = box_filter(ctx, px, shade_direct);
+    ctx.image().set(px.i, px.j, color);
+}
+
+/// Step 02 with jittered samples (step 01's extra credit).
+pub fn kernel_jittered(ctx: &mut ThreadContext, px: Pixel) {
+    let color = box_filter_jittered(ctx, px, shade_direct);
     ctx.image().set(px.i, px.j, color);
 }
 

@@ -1,7 +1,7 @@
 //! Step 02: box filtering and the splatting filters, on scenes with known answers.
 
 use glam::Vec3;
-use step02_box_filter::{BOX_SPLAT, Filter, GAUSSIAN, SplatFilter, TENT, kernel};
+use step02_box_filter::{BOX_SPLAT, Filter, GAUSSIAN, SplatFilter, TENT, kernel, kernel_jittered};
 use trax_sim::layout::Settings;
 use trax_sim::machine::Machine;
 use trax_sim::prelude::*;
@@ -151,6 +151,17 @@ fn more_samples_come_closer_to_a_high_sample_render() {
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     // noise falls as 1/sqrt(n): 8x the samples, well under half the error
     assert!(errors[2] < 0.5 * errors[1], "{errors:?}");
+}
+
+#[test]
+fn jittered_samples_are_less_noisy_than_independent_ones() {
+    // 16 samples a pixel on the 24x24 Cornell box, against a 1024-sample reference; the
+    // error is averaged over 4 seeds so one lucky seed cannot decide
+    let reference = cornell(24, 1024, &kernel, 99);
+    let mean_error =
+        |k: &dyn Kernel| (1..=4).map(|seed| rmse(&cornell(24, 16, k, seed), &reference)).sum::<f64>() / 4.0;
+    let (random, jittered) = (mean_error(&kernel), mean_error(&kernel_jittered));
+    assert!(jittered < random, "jittered {jittered} vs random {random}");
 }
 
 #[test]
