@@ -82,7 +82,7 @@
 use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::Vec3;
-use step01_pixel_sampling::{AMBIENT, direct_light, facing_normal, offset_point};
+use step01_pixel_sampling::{AMBIENT, direct_light, facing_normal};
 use step02_box_filter::box_filter;
 pub use step03_orthonormal_basis::Onb;
 use trax_sim::layout::header;
@@ -231,13 +231,27 @@ pub struct AoSettings {
     pub rays: u32,
     /// How far a ray looks for an occluder, in scene units (its `t_max`; directions are unit).
     pub distance: f32,
+    /// How far the rays' origin is lifted off the surface along the normal, in scene units.
+    pub offset: f32,
 }
 
 impl AoSettings {
-    /// [`AO_RAYS`] rays reaching [`AO_RANGE`] times the scene's size, read from the bounding
-    /// box of the BVH root (words 0-5 of the node at memory word 8), as a TRaX kernel would.
+    /// [`AO_RAYS`] rays reaching [`AO_RANGE`] times the scene's size, starting `--epsilon`
+    /// times the scene's size off the surface. The size is read from the bounding box of the BVH
+    /// root (words 0-5 of the node at memory word 8), as a TRaX kernel would.
+    ///
+    /// The offset: `--epsilon` (memory word 18, 1e-4 by default) is meant for scenes about one
+    /// unit across, and the Cornell box is 559 mm across. Its hit points are computed from a
+    /// camera 800 mm in front of it, so they are off by a few f32 steps of numbers near 1000
+    /// (one step is 6e-5 mm): a ray could restart just below its own triangle. Scaled by the
+    /// scene, the offset is 0.056 mm, a hundred times that error and more, and still far thinner
+    /// than anything in the box, so no ray starts behind a neighbouring surface. The origin is moved along the normal
+    /// rather than a larger `t_min` being used, because a ray at angle θ from the normal only
+    /// clears a surface error `e` after `e / cos θ`, which no fixed `t_min` covers at grazing
+    /// angles.
     pub fn for_scene(ctx: &mut ThreadContext) -> AoSettings {
-        AoSettings { rays: AO_RAYS, distance: AO_RANGE * scene_size(ctx) }
+        let size = scene_size(ctx);
+        AoSettings { rays: AO_RAYS, distance: AO_RANGE * size, offset: ctx.epsilon() * size }
     }
 }
 
@@ -255,12 +269,8 @@ pub fn scene_size(ctx: &mut ThreadContext) -> f32 {
 /// lies within `ao.distance` along ω. With the cosine sampler a free ray scores 1, with the
 /// uniform sampler `2 cos θ`.
 ///
-/// The rays ([`Ray::secondary`], counted as secondary rays) start at step 01's
-/// [`offset_point`]: `p` lifted along `n` by `--epsilon` times the size of `p`'s coordinates
-/// (0.06 mm in the Cornell box, far above the rounding error of a hit point there, about
-/// 1e-4 mm). Lifting along the normal is what keeps grazing rays off their own triangle: a
-/// larger `t_min` alone would not, since a ray at angle θ from the normal only clears the
-/// rounding error after `error / cos θ`.
+/// The rays ([`Ray::secondary`], counted as secondary rays, `t_min = --epsilon`) start at
+/// `p + ao.offset · n`; see [`AoSettings::for_scene`] for why.
 pub fn ambient_visibility(
     ctx: &mut ThreadContext,
     sampler: HemisphereSampler,
@@ -270,7 +280,7 @@ pub fn ambient_visibility(
 ) -> f32 {
     // BEGIN SOLUTION
     let onb = Onb::from_normal(n);
-    let origin = offset_point(ctx, p, n);
+    let origin = p + n * ao.offset;
     let epsilon = ctx.epsilon();
     let mut sum = 0.0;
     for _ in 0..ao.rays {

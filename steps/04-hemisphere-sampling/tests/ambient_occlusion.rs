@@ -79,7 +79,7 @@ fn floor_scene(wall: Option<f32>) -> Scene {
 /// Every pixel makes one independent estimate of `A` at the origin of the floor (normal +y), with
 /// `rays` rays reaching `distance`: 1024 estimates.
 fn estimates(scene: &Scene, sampler: HemisphereSampler, rays: u32, distance: f32, seed: u64) -> Vec<Vec3> {
-    let ao = AoSettings { rays, distance };
+    let ao = AoSettings { rays, distance, offset: 0.01 };
     let kernel = move |ctx: &mut ThreadContext, px: Pixel| {
         let a = ambient_visibility(ctx, sampler, Vec3::ZERO, Vec3::Y, &ao);
         ctx.image().set(px.i, px.j, Vec3::splat(a));
@@ -149,16 +149,18 @@ fn rmse(a: &[Vec3], b: &[Vec3]) -> f64 {
 }
 
 #[test]
-fn the_occlusion_distance_is_a_quarter_of_the_scene() {
+fn the_occlusion_distance_and_offset_follow_the_scene_size() {
     let kernel = |ctx: &mut ThreadContext, px: Pixel| {
         let ao = AoSettings::for_scene(ctx);
-        ctx.image().set(px.i, px.j, Vec3::new(ao.distance, ao.rays as f32, 0.0));
+        ctx.image().set(px.i, px.j, Vec3::new(ao.distance, ao.rays as f32, ao.offset));
     };
     let fb = run_kernel(&cornell(), 1, &kernel, 0);
     // The box's largest side is its depth, 559.2 mm (the BVH root box adds TRaX's 0.001).
     let expected = AO_RANGE * 559.2;
     assert!((fb[0].x - expected).abs() < 0.01, "occlusion distance {}, expected {expected}", fb[0].x);
     assert_eq!(fb[0].y, step04_hemisphere_sampling::AO_RAYS as f32);
+    // --epsilon (1e-4 by default) times the scene's size
+    assert!((fb[0].z - 1e-4 * 559.2).abs() < 1e-6, "offset {}", fb[0].z);
 }
 
 /// The kernel's shading ([`AmbientOcclusion::shade_ray`]) of `samples` camera rays through each
