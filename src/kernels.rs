@@ -70,6 +70,18 @@ pub fn all() -> Vec<Entry> {
             summary: "step 03's bitangent Y as a colour",
             kernel: &step03_orthonormal_basis::kernel_y,
         },
+        Entry {
+            number: Some(4),
+            name: "hemisphere-sampling",
+            summary: "ambient occlusion with cosine-weighted hemisphere samples in place of the constant ambient",
+            kernel: &step04_hemisphere_sampling::COSINE,
+        },
+        Entry {
+            number: None,
+            name: "ambient-occlusion-uniform",
+            summary: "step 04 with uniform hemisphere samples (same mean, more noise)",
+            kernel: &step04_hemisphere_sampling::UNIFORM,
+        },
     ]
 }
 

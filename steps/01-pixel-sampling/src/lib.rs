@@ -119,12 +119,15 @@ pub fn facing_normal(hit: &Hit, ray: &Ray) -> Vec3 {
     if hit.normal.dot(ray.dir) > 0.0 { -hit.normal } else { hit.normal }
 }
 
-/// A point just off the surface, on the side the ray came from, for rays leaving it. The
-/// offset is the scene's epsilon (`--epsilon`, memory word 18) scaled by the point's size, so
-/// it works for scenes in metres and in millimetres alike.
-pub fn offset_point(ctx: &mut ThreadContext, p: Vec3, n: Vec3) -> Vec3 {
-    let eps = ctx.epsilon() * p.abs().max_element().max(1.0);
-    p + n * eps
+/// The point `ray.at(t)` moved just off the surface, along the facing normal `n`, for rays
+/// that leave it. The rounding error of `origin + t·dir` grows with the size of the numbers
+/// involved, so the offset is the scene's epsilon (`--epsilon`, memory word 18) times the
+/// largest coordinate of the origin and the point: right for scenes in metres and in
+/// millimetres alike.
+pub fn offset_point(ctx: &mut ThreadContext, ray: &Ray, t: f32, n: Vec3) -> Vec3 {
+    let p = ray.at(t);
+    let scale = p.abs().max_element().max(ray.origin.abs().max_element()).max(1.0);
+    p + n * ctx.epsilon() * scale
 }
 
 /// Lambertian direct light from the scene's point light at the hit: `kd / π · I cos θ / d²`
@@ -133,7 +136,7 @@ pub fn direct_light(ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
     let light = ctx.light();
     let material = ctx.material(hit.material);
     let n = facing_normal(hit, ray);
-    let p = offset_point(ctx, ray.at(hit.t), n);
+    let p = offset_point(ctx, ray, hit.t, n);
     let to_light = light.position - p;
     let d2 = to_light.length_squared();
     let cos = n.dot(to_light) / d2.sqrt();
