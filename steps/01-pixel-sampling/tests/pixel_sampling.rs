@@ -14,32 +14,15 @@ use trax_sim::prelude::*;
 use trax_sim::scene::{Material, PointLight, Scene, SceneTriangle, View};
 
 fn machine(width: u32, height: u32) -> Machine {
-    let scene = Scene {
-        triangles: vec![SceneTriangle {
-            p: [Vec3::new(-1.0, -1.0, -2.0), Vec3::new(1.0, -1.0, -2.0), Vec3::new(0.0, 1.0, -2.0)],
-            n: None,
-            uv: None,
-            material: 0,
-        }],
-        materials: vec![Material::default_grey()],
-        view: View {
-            eye: Vec3::ZERO,
-            gaze: Vec3::NEG_Z,
-            up: Vec3::Y,
-            aperture: 0.0,
-            left: -1.0,
-            right: 1.0,
-            bottom: -1.0,
-            top: 1.0,
-            distance: 1.0,
-        },
-        light: PointLight::trax_default(),
-        model_path: "in-memory".into(),
-        view_path: None,
-        light_path: None,
-        degenerate_triangles: 0,
-        warnings: vec![],
-    };
+    let scene = Scene::in_memory(
+        vec![SceneTriangle::new(
+            [Vec3::new(-1.0, -1.0, -2.0), Vec3::new(1.0, -1.0, -2.0), Vec3::new(0.0, 1.0, -2.0)],
+            0,
+        )],
+        vec![Material::default_grey()],
+        View::pinhole(Vec3::ZERO, Vec3::NEG_Z, Vec3::Y, 1.0),
+        PointLight::trax_default(),
+    );
     Machine::load(&scene, &Settings { width, height, ..Settings::default() }).unwrap()
 }
 

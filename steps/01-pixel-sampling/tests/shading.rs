@@ -12,13 +12,7 @@ const KD: f32 = 0.5;
 /// A 20x20 floor at y = 0 (material 0), optionally a small blocker at y = 0.5 over the
 /// origin, a light of intensity 2 at (0, 1, 0), and a camera at (0, 3, 0) looking down.
 fn scene(blocker: bool) -> Scene {
-    let quad = |a: Vec3, b: Vec3, c: Vec3, d: Vec3, material| {
-        [
-            SceneTriangle { p: [a, b, c], n: None, uv: None, material },
-            SceneTriangle { p: [a, c, d], n: None, uv: None, material },
-        ]
-    };
-    let mut triangles = quad(
+    let mut triangles = SceneTriangle::quad(
         Vec3::new(-10.0, 0.0, -10.0),
         Vec3::new(-10.0, 0.0, 10.0),
         Vec3::new(10.0, 0.0, 10.0),
@@ -28,7 +22,7 @@ fn scene(blocker: bool) -> Scene {
     .to_vec();
     if blocker {
         // a small square right under the light, seen from below
-        triangles.extend(quad(
+        triangles.extend(SceneTriangle::quad(
             Vec3::new(-0.3, 0.5, -0.3),
             Vec3::new(0.3, 0.5, -0.3),
             Vec3::new(0.3, 0.5, 0.3),
@@ -37,27 +31,12 @@ fn scene(blocker: bool) -> Scene {
         ));
     }
     let material = Material { kd: Vec3::splat(KD), ..Material::default_grey() };
-    Scene {
+    Scene::in_memory(
         triangles,
-        materials: vec![material],
-        view: View {
-            eye: Vec3::new(0.0, 3.0, 0.0),
-            gaze: Vec3::NEG_Y,
-            up: Vec3::Z,
-            aperture: 0.0,
-            left: -1.0,
-            right: 1.0,
-            bottom: -1.0,
-            top: 1.0,
-            distance: 1.0,
-        },
-        light: PointLight { position: Vec3::new(0.0, 1.0, 0.0), intensity: Vec3::splat(2.0) },
-        model_path: "in-memory".into(),
-        view_path: None,
-        light_path: None,
-        degenerate_triangles: 0,
-        warnings: vec![],
-    }
+        vec![material],
+        View::pinhole(Vec3::new(0.0, 3.0, 0.0), Vec3::NEG_Y, Vec3::Z, 1.0),
+        PointLight { position: Vec3::new(0.0, 1.0, 0.0), intensity: Vec3::splat(2.0) },
+    )
 }
 
 fn render(scene: &Scene, size: u32) -> Vec<Vec3> {

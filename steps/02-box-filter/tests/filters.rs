@@ -7,10 +7,10 @@ use trax_sim::machine::Machine;
 use trax_sim::prelude::*;
 use trax_sim::scene::{Material, PointLight, Scene, SceneTriangle, View};
 
-fn quad(x0: f32, x1: f32, material: u32) -> [SceneTriangle; 2] {
+/// A strip of the plane z = -1 over x in [x0, x1], y in [-3, 3].
+fn strip(x0: f32, x1: f32, material: u32) -> [SceneTriangle; 2] {
     let p = |x: f32, y: f32| Vec3::new(x, y, -1.0);
-    let t = |a, b, c| SceneTriangle { p: [a, b, c], n: None, uv: None, material };
-    [t(p(x0, -3.0), p(x1, -3.0), p(x1, 3.0)), t(p(x0, -3.0), p(x1, 3.0), p(x0, 3.0))]
+    SceneTriangle::quad(p(x0, -3.0), p(x1, -3.0), p(x1, 3.0), p(x0, 3.0), material)
 }
 
 fn emitter(name: &str, ke: Vec3) -> Material {
@@ -20,27 +20,12 @@ fn emitter(name: &str, ke: Vec3) -> Material {
 /// The camera at the origin looks down -z at the plane z = -1, where image-plane (x, y) is
 /// world (x, y). `quads` are (x0, x1, emission) strips covering y in [-3, 3].
 fn scene(quads: &[(f32, f32, Vec3)]) -> Scene {
-    Scene {
-        triangles: quads.iter().enumerate().flat_map(|(k, &(a, b, _))| quad(a, b, k as u32)).collect(),
-        materials: quads.iter().map(|&(_, _, ke)| emitter("strip", ke)).collect(),
-        view: View {
-            eye: Vec3::ZERO,
-            gaze: Vec3::NEG_Z,
-            up: Vec3::Y,
-            aperture: 0.0,
-            left: -1.0,
-            right: 1.0,
-            bottom: -1.0,
-            top: 1.0,
-            distance: 1.0,
-        },
-        light: PointLight { position: Vec3::new(0.0, 0.0, 5.0), intensity: Vec3::ONE },
-        model_path: "in-memory".into(),
-        view_path: None,
-        light_path: None,
-        degenerate_triangles: 0,
-        warnings: vec![],
-    }
+    Scene::in_memory(
+        quads.iter().enumerate().flat_map(|(k, &(a, b, _))| strip(a, b, k as u32)).collect(),
+        quads.iter().map(|&(_, _, ke)| emitter("strip", ke)).collect(),
+        View::pinhole(Vec3::ZERO, Vec3::NEG_Z, Vec3::Y, 1.0),
+        PointLight { position: Vec3::new(0.0, 0.0, 5.0), intensity: Vec3::ONE },
+    )
 }
 
 fn render(scene: &Scene, size: u32, samples: u32, k: &dyn Kernel, seed: u64) -> Vec<Vec3> {

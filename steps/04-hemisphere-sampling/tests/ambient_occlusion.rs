@@ -34,46 +34,29 @@ fn mean_variance(fb: &[Vec3]) -> (f64, f64) {
 /// A 2000 x 2000 floor at y = 0 and, if `wall` is given, a wall in the plane x = wall, 1000 high
 /// and 2000 wide, facing the origin. The camera is never used.
 fn floor_scene(wall: Option<f32>) -> Scene {
-    let quad = |a: Vec3, b: Vec3, c: Vec3, d: Vec3| {
-        let t = |p, q, r| SceneTriangle { p: [p, q, r], n: None, uv: None, material: 0 };
-        [t(a, b, c), t(a, c, d)]
-    };
-    let mut triangles = quad(
+    let mut triangles = SceneTriangle::quad(
         Vec3::new(-1000.0, 0.0, -1000.0),
         Vec3::new(-1000.0, 0.0, 1000.0),
         Vec3::new(1000.0, 0.0, 1000.0),
         Vec3::new(1000.0, 0.0, -1000.0),
+        0,
     )
     .to_vec();
     if let Some(x) = wall {
-        triangles.extend(quad(
+        triangles.extend(SceneTriangle::quad(
             Vec3::new(x, 0.0, -1000.0),
             Vec3::new(x, 1000.0, -1000.0),
             Vec3::new(x, 1000.0, 1000.0),
             Vec3::new(x, 0.0, 1000.0),
+            0,
         ));
     }
-    Scene {
+    Scene::in_memory(
         triangles,
-        materials: vec![Material::default_grey()],
-        view: View {
-            eye: Vec3::new(0.0, 500.0, 0.0),
-            gaze: Vec3::NEG_Y,
-            up: Vec3::Z,
-            aperture: 0.0,
-            left: -1.0,
-            right: 1.0,
-            bottom: -1.0,
-            top: 1.0,
-            distance: 1.0,
-        },
-        light: PointLight { position: Vec3::new(0.0, 500.0, 0.0), intensity: Vec3::ONE },
-        model_path: "in-memory".into(),
-        view_path: None,
-        light_path: None,
-        degenerate_triangles: 0,
-        warnings: vec![],
-    }
+        vec![Material::default_grey()],
+        View::pinhole(Vec3::new(0.0, 500.0, 0.0), Vec3::NEG_Y, Vec3::Z, 1.0),
+        PointLight { position: Vec3::new(0.0, 500.0, 0.0), intensity: Vec3::ONE },
+    )
 }
 
 /// Every pixel makes one independent estimate of `A` at the origin of the floor (normal +y), with

@@ -59,6 +59,16 @@ pub struct SceneTriangle {
 }
 
 impl SceneTriangle {
+    /// A triangle with neither vertex normals nor texture coordinates.
+    pub fn new(p: [Vec3; 3], material: u32) -> Self {
+        SceneTriangle { p, n: None, uv: None, material }
+    }
+
+    /// The quad (a, b, c, d) as TRaX splits it: (a, b, c) and (a, c, d).
+    pub fn quad(a: Vec3, b: Vec3, c: Vec3, d: Vec3, material: u32) -> [SceneTriangle; 2] {
+        [SceneTriangle::new([a, b, c], material), SceneTriangle::new([a, c, d], material)]
+    }
+
     /// Geometric normal (p1 - p0) x (p2 - p0), normalised; zero for a degenerate triangle.
     pub fn geometric_normal(&self) -> Vec3 {
         (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0]).normalize_or_zero()
@@ -79,6 +89,14 @@ pub struct View {
     pub top: f32,
     /// Distance from the eye to the image plane.
     pub distance: f32,
+}
+
+impl View {
+    /// A pinhole camera whose image plane spans [-1, 1] in both directions at `distance`
+    /// (a square field of view of `2·atan(1/distance)`).
+    pub fn pinhole(eye: Vec3, gaze: Vec3, up: Vec3, distance: f32) -> Self {
+        View { eye, gaze, up, aperture: 0.0, left: -1.0, right: 1.0, bottom: -1.0, top: 1.0, distance }
+    }
 }
 
 /// The scene's point light. TRaX's `.light` file gives only the position; ours may add an
@@ -111,6 +129,23 @@ pub struct Scene {
     pub degenerate_triangles: usize,
     /// Things the loader accepted but that a user should hear about.
     pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// A scene built in code (for tests and figures), with no files behind it.
+    pub fn in_memory(triangles: Vec<SceneTriangle>, materials: Vec<Material>, view: View, light: PointLight) -> Self {
+        Scene {
+            triangles,
+            materials,
+            view,
+            light,
+            model_path: PathBuf::from("(in memory)"),
+            view_path: None,
+            light_path: None,
+            degenerate_triangles: 0,
+            warnings: Vec::new(),
+        }
+    }
 }
 
 /// Which files make up a scene. A missing view or light file is looked for next to the
