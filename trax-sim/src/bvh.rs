@@ -170,10 +170,10 @@ pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3, t_max: f32) -
     (t > ray.t_min && t < t_max).then_some((t, b1 as f32, b2 as f32))
 }
 
-/// Per-ray constants of the slab test.
+/// Per-ray constants of the slab test (SIMD lanes).
 struct SlabRay {
-    origin: Vec3,
-    inv_dir: Vec3,
+    origin: Vec3A,
+    inv_dir: Vec3A,
 }
 
 /// 1 + 2·gamma(3) for f32 (PBRT's bound on the rounding of the slab test).
@@ -181,26 +181,20 @@ const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f3
 
 impl SlabRay {
     fn new(ray: &Ray) -> Self {
-        SlabRay { origin: ray.origin, inv_dir: ray.dir.recip() }
+        SlabRay { origin: Vec3A::from(ray.origin), inv_dir: Vec3A::from(ray.dir).recip() }
     }
 
     /// Whether the ray meets the box within `[t_min, t_max]`, conservatively: the box is grown
     /// by a relative 2^-16 of its coordinates so a triangle test can never hit outside it.
     #[inline]
-    fn hits(&self, min: Vec3, max: Vec3, t_min: f32, t_max: f32) -> bool {
+    fn hits(&self, min: Vec3A, max: Vec3A, t_min: f32, t_max: f32) -> bool {
         let pad = min.abs().max(max.abs()) * (1.0 / 65536.0);
-        let mut t0 = (min - pad - self.origin) * self.inv_dir;
-        let mut t1 = (max + pad - self.origin) * self.inv_dir;
+        let t0 = (min - pad - self.origin) * self.inv_dir;
+        let t1 = (max + pad - self.origin) * self.inv_dir;
         // 0 * inf: the origin lies on a slab plane of an axis the ray does not move along;
         // it is inside that slab for every t.
-        for a in 0..3 {
-            if t0[a].is_nan() {
-                t0[a] = f32::NEG_INFINITY;
-            }
-            if t1[a].is_nan() {
-                t1[a] = f32::INFINITY;
-            }
-        }
+        let t0 = Vec3A::select(t0.is_nan_mask(), Vec3A::NEG_INFINITY, t0);
+        let t1 = Vec3A::select(t1.is_nan_mask(), Vec3A::INFINITY, t1);
         let near = t0.min(t1).max_element();
         let far = t0.max(t1).min_element() * SLAB_SLACK;
         near <= far && far >= t_min && near <= t_max
@@ -210,6 +204,11 @@ impl SlabRay {
 #[inline]
 fn vec3(w: &[u32]) -> Vec3 {
     Vec3::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
+}
+
+#[inline]
+fn vec3a(w: &[u32]) -> Vec3A {
+    Vec3A::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
 }
 
 /// Walks the tree; `on_triangle` gets each triangle of each reached leaf and the current
@@ -234,7 +233,7 @@ fn traverse(
             return;
         };
         ctx.stats.bvh_nodes_visited += 1;
-        if !slab.hits(vec3(&node[0..3]), vec3(&node[3..6]), ray.t_min, t_max) {
+        if !slab.hits(vec3a(&node[0..3]), vec3a(&node[3..6]), ray.t_min, t_max) {
             continue;
         }
         if node[6] as i32 == -1 {
