@@ -7,8 +7,8 @@
 //! leaf's triangles follow contiguously, 11 words apart). The root is node 0 and children are
 //! allocated in pairs in depth-first pre-order, as TRaX does.
 //!
-//! **Build**: `obvhs` BVH2 with its `medium_build` preset (PLOC with reinsertion, up to 8
-//! triangles a leaf), serial (the crate's `parallel` feature is off), so the same triangles
+//! **Build**: `obvhs` BVH2 with its `medium_build` preset (PLOC with reinsertion), but at most
+//! [`MAX_LEAF_TRIANGLES`] triangles a leaf, serial (the crate's `parallel` feature is off), so the same triangles
 //! always give the same layout.
 //!
 //! **Traversal** ([`intersect`], [`occluded`]) reads every node and triangle through the
@@ -25,6 +25,9 @@ use crate::ray::{Hit, Ray};
 
 pub const NODE_WORDS: usize = 8;
 pub const TRIANGLE_WORDS: usize = 11;
+/// Most triangles in a leaf. Small leaves trade cheap box tests for costly triangle tests:
+/// on the ambient-occlusion benchmark 2 was 25 % faster than obvhs's preset of 8.
+pub const MAX_LEAF_TRIANGLES: u32 = 2;
 /// The deepest BVH the traversal stack can hold.
 pub const MAX_DEPTH: usize = 64;
 
@@ -62,7 +65,8 @@ pub fn build(triangles: &[[Vec3; 3]]) -> FlatBvh {
         .iter()
         .map(|t| Triangle { v0: Vec3A::from(t[0]), v1: Vec3A::from(t[1]), v2: Vec3A::from(t[2]) })
         .collect();
-    let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+    let params = BvhBuildParams { max_prims_per_leaf: MAX_LEAF_TRIANGLES, ..BvhBuildParams::medium_build() };
+    let bvh = build_bvh2_from_tris(&tris, params, &mut Duration::default());
 
     let mut nodes: Vec<FlatNode> =
         vec![FlatNode { min: Vec3::ZERO, max: Vec3::ZERO, kind: NodeKind::Leaf { first: 0, count: 0 } }];
