@@ -345,6 +345,14 @@ impl<'m> ThreadContext<'m> {
             intensity: self.vec3_in(base, 3, RegionKind::Light),
         }
     }
+
+    /// The emitter list (ours): its address and the number of emissive triangles, from words
+    /// 6 and 7 of the light region. Entry `k` is 2 words at `address + 2k`: the triangle's
+    /// address, and the total area of emitters `0..=k`.
+    pub fn emitters(&mut self) -> (i32, i32) {
+        let base = self.loadi(0, header::START_LIGHT);
+        (self.loadi(base, 6), self.loadi(base, 7))
+    }
 }
 
 impl crate::rng::Uniform for ThreadContext<'_> {

@@ -11,7 +11,10 @@
 //! texture coordinates (9 floats a triangle) → vertex normals (9 floats a triangle) → node
 //! costs → subtree sizes → rotated flags (one word a node each) → camera at end + 1 (34 words)
 //! → background at camera + 35 (3 floats, white) → light (3 floats of position, then, ours,
-//! 3 floats of intensity) → permutation table (512 ints) → Hammersley points (512 floats) →
+//! 3 floats of intensity, the emitter list's address and its length) → permutation table
+//! (512 ints) → Hammersley points (512 floats) → **emitter list** (ours: 2 words for each
+//! triangle whose material emits, in BVH order: the triangle's address, and the running sum of
+//! the emitters' areas up to and including it, so a kernel can pick one by area) →
 //! END (word 14), followed by the two queue words `mem[END] = mem[END+1] = END + 2`, and the
 //! heap a kernel asked for (`Settings::heap_words`, zeroed).
 //!
@@ -30,7 +33,9 @@ use crate::scene::{Material, Scene};
 pub const MATERIAL_WORDS: usize = 25;
 pub const HEADER_WORDS: u32 = 42;
 pub const FRAMEBUFFER: u32 = 42;
-pub const LIGHT_WORDS: usize = 6;
+pub const LIGHT_WORDS: usize = 8;
+/// Words of an emitter list entry: triangle address, cumulative area.
+pub const EMITTER_WORDS: usize = 2;
 pub const PERMUTATION_WORDS: usize = 512;
 pub const HAMMERSLEY_POINTS: usize = 64;
 pub const HAMMERSLEY_DIMS: usize = 8;
@@ -257,6 +262,8 @@ pub struct Layout {
     pub light: u32,
     pub permutation: u32,
     pub hammersley: u32,
+    pub emitters: u32,
+    pub num_emitters: u32,
     /// Word 14: the first word after the image (the queue head).
     pub end: u32,
     /// Start of the heap (`END + 2`) and its size.
@@ -277,6 +284,7 @@ impl Layout {
         materials: u32,
         nodes: u32,
         triangles: u32,
+        emitters: u32,
         heap_words: u32,
     ) -> Result<Layout, LayoutError> {
         let wh = width as u64 * height as u64;
@@ -299,7 +307,8 @@ impl Layout {
         let light = background + 3;
         let permutation = light + LIGHT_WORDS as u64;
         let hammersley = permutation + PERMUTATION_WORDS as u64;
-        let end = hammersley + (HAMMERSLEY_POINTS * HAMMERSLEY_DIMS) as u64;
+        let emitters_at = hammersley + (HAMMERSLEY_POINTS * HAMMERSLEY_DIMS) as u64;
+        let end = emitters_at + EMITTER_WORDS as u64 * emitters as u64;
         let heap = end + 2;
         let memory_words = heap + heap_words as u64;
         if memory_words > i32::MAX as u64 {
@@ -326,6 +335,8 @@ impl Layout {
             light: w(light),
             permutation: w(permutation),
             hammersley: w(hammersley),
+            emitters: w(emitters_at),
+            num_emitters: emitters,
             end: w(end),
             heap: w(heap),
             heap_words,
@@ -355,6 +366,7 @@ impl Layout {
             r(RegionKind::Light, self.light, LIGHT_WORDS as u32),
             r(RegionKind::Permutation, self.permutation, PERMUTATION_WORDS as u32),
             r(RegionKind::Hammersley, self.hammersley, (HAMMERSLEY_POINTS * HAMMERSLEY_DIMS) as u32),
+            r(RegionKind::Emitters, self.emitters, EMITTER_WORDS as u32 * self.num_emitters),
             r(RegionKind::Queue, self.end, 2),
             r(RegionKind::Heap, self.heap, self.heap_words),
         ])
@@ -436,6 +448,15 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
 
     let positions: Vec<[Vec3; 3]> = scene.triangles.iter().map(|t| t.p).collect();
     let flat: FlatBvh = bvh::build(&positions);
+    // whether the triangle in each BVH slot emits light
+    let emissive: Vec<bool> = flat
+        .order
+        .iter()
+        .map(|&src| {
+            let m = scene.triangles[src as usize].material as usize;
+            materials.get(m).is_some_and(|m| m.ke.max_element() > 0.0)
+        })
+        .collect();
     if flat.depth > bvh::MAX_DEPTH {
         return Err(LayoutError::TooDeep { depth: flat.depth });
     }
@@ -445,6 +466,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
         materials.len() as u32,
         flat.nodes.len() as u32,
         flat.order.len() as u32,
+        emissive.iter().filter(|&&e| e).count() as u32,
         settings.heap_words,
     )?;
     check_memory(&layout, available_memory_bytes())?;
@@ -551,6 +573,16 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
     memory.write_f32s(layout.background as usize, &[1.0, 1.0, 1.0]);
     memory.write_f32s(layout.light as usize, &scene.light.position.to_array());
     memory.write_f32s(layout.light as usize + 3, &scene.light.intensity.to_array());
+    memory.write_i32s(layout.light as usize + 6, &[layout.emitters as i32, layout.num_emitters as i32]);
+    let mut area_sum = 0.0f64;
+    let mut at = layout.emitters as usize;
+    for (slot, _) in emissive.iter().enumerate().filter(|(_, e)| **e) {
+        let p = scene.triangles[flat.order[slot] as usize].p;
+        area_sum += 0.5 * (p[1] - p[0]).as_dvec3().cross((p[2] - p[0]).as_dvec3()).length();
+        memory.write_i32s(at, &[(layout.triangles as usize + TRIANGLE_WORDS * slot) as i32]);
+        memory.write_f32s(at + 1, &[area_sum as f32]);
+        at += EMITTER_WORDS;
+    }
     let perm: Vec<i32> = PERLIN_PERMUTATION.iter().chain(PERLIN_PERMUTATION.iter()).map(|&x| x as i32).collect();
     memory.write_i32s(layout.permutation as usize, &perm);
     memory.write_f32s(layout.hammersley as usize, &hammersley());

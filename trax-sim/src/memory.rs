@@ -33,6 +33,8 @@ pub enum RegionKind {
     Light,
     Permutation,
     Hammersley,
+    /// Ours: the emissive triangles, for kernels that sample area lights.
+    Emitters,
     Queue,
     /// Free memory after the image, for kernels that keep data between passes (TRaX's
     /// `traxMalloc` heap lies there too).
@@ -42,7 +44,7 @@ pub enum RegionKind {
 }
 
 impl RegionKind {
-    pub const COUNT: usize = 20;
+    pub const COUNT: usize = 21;
     pub const ALL: [RegionKind; Self::COUNT] = [
         RegionKind::Header,
         RegionKind::Framebuffer,
@@ -61,6 +63,7 @@ impl RegionKind {
         RegionKind::Light,
         RegionKind::Permutation,
         RegionKind::Hammersley,
+        RegionKind::Emitters,
         RegionKind::Queue,
         RegionKind::Heap,
         RegionKind::Unassigned,
@@ -85,6 +88,7 @@ impl RegionKind {
             RegionKind::Light => "light",
             RegionKind::Permutation => "permutation table",
             RegionKind::Hammersley => "Hammersley points",
+            RegionKind::Emitters => "emitters",
             RegionKind::Queue => "queue head/tail",
             RegionKind::Heap => "heap",
             RegionKind::Unassigned => "unassigned",

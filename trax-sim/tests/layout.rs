@@ -7,6 +7,7 @@ use glam::Vec3;
 use trax_sim::layout::{Hardware, Layout, PERLIN_PERMUTATION, Settings, header};
 use trax_sim::machine::Machine;
 use trax_sim::memory::RegionKind;
+use trax_sim::scene::{ScenePaths, load_scene};
 
 /// One triangle, one MTL material, a 4x2 image.
 fn machine() -> Machine {
@@ -37,8 +38,9 @@ fn every_header_word() {
     // then 130 + 1 = 131, up to the next multiple of 8 strictly above: 131 + 8 - 3 = 136.
     // 1 node: 136..144; 1 triangle: 144..155; tex coords 155..164; normals 164..173;
     // costs 173, subtree sizes 174, rotated flags 175, end of scene 176;
-    // camera at 176 + 1 = 177 (34 words), background at 177 + 35 = 212, light 215..221,
-    // permutation 221..733, Hammersley 733..1245, END = 1245, memory 1247 words.
+    // camera at 176 + 1 = 177 (34 words), background at 177 + 35 = 212, light 215..223,
+    // permutation 223..735, Hammersley 735..1247, the one (emissive) triangle's emitter entry
+    // 1247..1249, END = 1249, memory 1251 words.
     let expected_ints: [(usize, i32); 36] = [
         (0, 0),
         (1, 4),
@@ -49,12 +51,12 @@ fn every_header_word() {
         (10, 177),
         (11, 212),
         (12, 215),
-        (13, 221),
-        (14, 1245),
-        (15, 1246),
+        (13, 223),
+        (14, 1249),
+        (15, 1250),
         (16, 5),
         (17, 3),
-        (19, 733),
+        (19, 735),
         (20, 124),
         (21, 1),
         (22, 173),
@@ -86,10 +88,10 @@ fn every_header_word() {
     assert_eq!(f(5), 0.5);
     assert_eq!(f(6), 2.0);
     assert_eq!(f(18), 0.25);
-    assert_eq!(m.layout().memory_words, 1247);
-    assert_eq!(mem.len(), 1247);
+    assert_eq!(m.layout().memory_words, 1251);
+    assert_eq!(mem.len(), 1251);
     // queue head and tail
-    assert_eq!((i(1245), i(1246)), (1247, 1247));
+    assert_eq!((i(1249), i(1250)), (1251, 1251));
 }
 
 #[test]
@@ -126,12 +128,15 @@ fn records_hold_their_trax_meaning() {
     // white background, the light with its intensity
     assert_eq!([f(212), f(213), f(214)], [1.0; 3]);
     assert_eq!((0..6).map(|k| f(215 + k)).collect::<Vec<_>>(), [0.0, 5.0, 0.0, 10.0, 10.0, 10.0]);
+    // the emitter list's address and length, and its one entry: the triangle at 144, area 1/2
+    assert_eq!((i(221), i(222)), (1247, 1));
+    assert_eq!((i(1247), f(1248)), (144, 0.5));
     // the permutation table, twice
-    assert_eq!(i(221), PERLIN_PERMUTATION[0] as i32);
-    assert_eq!(i(221 + 256), PERLIN_PERMUTATION[0] as i32);
-    assert_eq!(i(221 + 511), PERLIN_PERMUTATION[255] as i32);
+    assert_eq!(i(223), PERLIN_PERMUTATION[0] as i32);
+    assert_eq!(i(223 + 256), PERLIN_PERMUTATION[0] as i32);
+    assert_eq!(i(223 + 511), PERLIN_PERMUTATION[255] as i32);
     // Hammersley point 1: (1/64, 1/2, 1/3, 1/5, ...)
-    assert_eq!([f(741), f(742), f(743), f(744)], [1.0 / 64.0, 0.5, 1.0 / 3.0, 0.2]);
+    assert_eq!([f(743), f(744), f(745), f(746)], [1.0 / 64.0, 0.5, 1.0 / 3.0, 0.2]);
 }
 
 #[test]
@@ -159,7 +164,7 @@ fn regions_do_not_overlap_and_cover_the_image() {
     for (w, h, mats, nodes, tris, heap) in
         [(4, 2, 2, 1, 1, 0), (1, 1, 1, 1, 1, 0), (640, 480, 9, 301, 150, 0), (3, 7, 1, 5, 3, 100)]
     {
-        let layout = Layout::compute(w, h, mats, nodes, tris, heap).unwrap();
+        let layout = Layout::compute(w, h, mats, nodes, tris, 1, heap).unwrap();
         let map = layout.regions();
         let regions = map.regions();
         for pair in regions.windows(2) {
@@ -205,7 +210,7 @@ fn settings_are_checked_before_allocating() {
 #[test]
 fn an_image_larger_than_free_memory_is_refused() {
     // 8192 x 8192 needs 4·2^26 words = 1 GiB: refused with 512 MiB free, accepted with 2 GiB
-    let layout = Layout::compute(8192, 8192, 2, 1, 1, 0).unwrap();
+    let layout = Layout::compute(8192, 8192, 2, 1, 1, 0, 0).unwrap();
     let err = trax_sim::layout::check_memory(&layout, Some(512 << 20)).unwrap_err().to_string();
     assert!(err.contains("1.0 GiB") && err.contains("0.5 GiB"), "{err}");
     assert!(trax_sim::layout::check_memory(&layout, Some(2 << 30)).is_ok());
@@ -218,4 +223,33 @@ fn header_constants_match_trax_names() {
     assert_eq!(header::INV_XRES, 2);
     assert_eq!(header::INV_YRES, 5);
     assert_eq!(header::NUM_MATLS, 39);
+}
+
+#[test]
+fn the_cornell_box_lists_its_light_as_two_emitters() {
+    let scene = load_scene(&ScenePaths {
+        model: concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/cornell/cornell.obj").into(),
+        ..Default::default()
+    })
+    .unwrap();
+    let m = Machine::load(&scene, &Settings { width: 2, height: 2, ..Settings::default() }).unwrap();
+    let (mem, l) = (m.memory(), m.layout());
+    let light = mem.read_i32(12) as usize;
+    let (list, count) = (mem.read_i32(light + 6) as usize, mem.read_i32(light + 7));
+    assert_eq!((list as u32, count), (l.emitters, 2));
+    let mut previous = 0.0;
+    for k in 0..2 {
+        let tri = mem.read_i32(list + 2 * k) as usize;
+        assert!((l.triangles as usize..(l.triangles + 11 * l.num_triangles) as usize).contains(&tri));
+        assert_eq!((tri - l.triangles as usize) % 11, 0, "an emitter entry points at a triangle record");
+        let material = mem.read_i32(tri + 10) as usize;
+        let ke = (0..3).map(|c| mem.read_f32(l.emission as usize + 3 * material + c)).collect::<Vec<_>>();
+        assert_eq!(ke, [17.0, 12.0, 4.0]);
+        let cumulative = mem.read_f32(list + 2 * k + 1);
+        assert!(cumulative > previous);
+        previous = cumulative;
+    }
+    // the light is 130 x 105 mm
+    assert_eq!(previous, 13650.0);
+    assert_eq!(m.regions().classify(l.emitters), RegionKind::Emitters);
 }
