@@ -18,7 +18,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene with a kernel; write <prefix>.png, <prefix>.exr and a statistics report
+    /// Render a scene with a kernel; write PREFIX.png, PREFIX.exr and a statistics report
     Render(render::RenderArgs),
     /// Time a fixed workload (Cornell box, 512x512) and print camera samples/s and rays/s
     Bench(bench::BenchArgs),

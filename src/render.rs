@@ -48,7 +48,7 @@ pub struct RenderArgs {
     /// The camera's far distance (camera word 33)
     #[arg(long, default_value_t = 1000.0)]
     pub far_value: f32,
-    /// Write <PREFIX>.png (clamped, sRGB) and <PREFIX>.exr (linear float)
+    /// Write PREFIX.png (clamped, sRGB) and PREFIX.exr (linear float)
     #[arg(long, default_value = "out", value_name = "PREFIX")]
     pub output_prefix: PathBuf,
     /// Kernel to run, by step number or name; see `trax steps` [default: the most advanced]
@@ -221,7 +221,7 @@ pub fn progress_callback(bar: &ProgressBar, quiet: bool) -> impl Fn(Progress) + 
     }
 }
 
-/// Renders and writes `<prefix>.png` and `<prefix>.exr` (and `--json`). Messages for the
+/// Renders and writes `PREFIX.png` and `PREFIX.exr` (and `--json`). Messages for the
 /// user go to stderr; the returned error is the one line to print.
 pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
     let entry = match &args.step {
