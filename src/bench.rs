@@ -23,6 +23,9 @@ pub struct BenchArgs {
     /// Image width and height
     #[arg(long, default_value_t = 512)]
     pub size: u32,
+    /// Maximum path length (header word 16), for the path-tracing steps
+    #[arg(long, default_value_t = 8)]
+    pub ray_depth: u32,
     /// Timed runs (after one warm-up run)
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
@@ -67,7 +70,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchResult, String> {
         width: args.size,
         height: args.size,
         num_samples: args.num_samples,
-        ray_depth: 5,
+        ray_depth: args.ray_depth,
         ..Settings::default()
     };
     let settings = crate::render::with_heap(settings, entry.kernel)?;
