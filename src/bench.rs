@@ -32,6 +32,8 @@ pub struct BenchArgs {
     /// Host threads [default: all cores]
     #[arg(long)]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub path: kernels::PathOptions,
 }
 
 /// The figures of one benchmark.
@@ -73,13 +75,15 @@ pub fn bench(args: &BenchArgs) -> Result<BenchResult, String> {
         ray_depth: args.ray_depth,
         ..Settings::default()
     };
-    let settings = crate::render::with_heap(settings, entry.kernel)?;
+    args.path.validate()?;
+    let kernel = entry.kernel(&args.path);
+    let settings = crate::render::with_heap(settings, kernel.as_ref())?;
     let options = RunOptions { seed: 0, threads: args.threads };
     let mut times = Vec::new();
     let mut stats = None;
     for k in 0..=args.runs {
         let machine = Machine::load(&scene, &settings).map_err(|e| e.to_string())?;
-        let r = run(&machine, entry.kernel, &options, None).map_err(|e| e.to_string())?;
+        let r = run(&machine, kernel.as_ref(), &options, None).map_err(|e| e.to_string())?;
         if k > 0 {
             times.push(r.elapsed);
         }

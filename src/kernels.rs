@@ -1,7 +1,56 @@
 //! The kernels `trax render --step` can run: the course's steps, in lecture order, and two
 //! diagnostics that need no lesson.
 
+use clap::Args;
+use trax_sim::layout::Settings;
 use trax_sim::prelude::*;
+
+/// How the path-tracing steps end and branch their paths (flags of `render` and `bench`).
+#[derive(Args, Debug, Clone, Copy, PartialEq)]
+pub struct PathOptions {
+    /// Path tracing: Russian roulette from this many path segments on (unbiased)
+    #[arg(long, default_value_t = 5, value_name = "SEGMENTS")]
+    pub roulette_from: u32,
+    /// Path tracing: no Russian roulette (paths end at --ray-depth only)
+    #[arg(long)]
+    pub no_roulette: bool,
+    /// Path tracing: end a path once its attenuation falls below this (biased: loses energy)
+    #[arg(long, value_name = "X")]
+    pub min_attenuation: Option<f32>,
+    /// Path tracing: GI rays at the first hit point, each continuing its own path
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub gi_rays: u32,
+}
+
+impl Default for PathOptions {
+    fn default() -> Self {
+        PathOptions { roulette_from: 5, no_roulette: false, min_attenuation: None, gi_rays: 1 }
+    }
+}
+
+impl PathOptions {
+    /// Checks the values (before anything is rendered).
+    pub fn validate(&self) -> Result<(), String> {
+        if self.gi_rays == 0 || self.gi_rays > 1 << 16 {
+            return Err(format!("--gi-rays {} is out of range: 1 to {}", self.gi_rays, 1 << 16));
+        }
+        if let Some(x) = self.min_attenuation
+            && !(x.is_finite() && (0.0..1.0).contains(&x))
+        {
+            return Err(format!("--min-attenuation {x} is out of range: a number in [0, 1)"));
+        }
+        Ok(())
+    }
+}
+
+/// Where an entry's kernel comes from.
+#[derive(Clone, Copy)]
+pub enum Source {
+    /// A kernel with nothing to set.
+    Fixed(&'static (dyn Kernel + Sync)),
+    /// A kernel built from the path options.
+    Configured(fn(&PathOptions) -> Box<dyn Kernel + Sync>),
+}
 
 /// A kernel the front end can run.
 pub struct Entry {
@@ -10,7 +59,35 @@ pub struct Entry {
     /// `--step NAME`.
     pub name: &'static str,
     pub summary: &'static str,
-    pub kernel: &'static (dyn Kernel + Sync),
+    pub source: Source,
+}
+
+/// A fixed kernel behind a box, so both sources look alike to the runner.
+struct Shared(&'static (dyn Kernel + Sync));
+
+impl Kernel for Shared {
+    fn shade(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel) {
+        self.0.shade(ctx, pixel)
+    }
+    fn passes(&self) -> usize {
+        self.0.passes()
+    }
+    fn shade_pass(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel, pass: usize) {
+        self.0.shade_pass(ctx, pixel, pass)
+    }
+    fn heap_words(&self, settings: &Settings) -> u64 {
+        self.0.heap_words(settings)
+    }
+}
+
+impl Entry {
+    /// The kernel, set up with `options` if it takes any.
+    pub fn kernel(&self, options: &PathOptions) -> Box<dyn Kernel + Sync> {
+        match self.source {
+            Source::Fixed(k) => Box::new(Shared(k)),
+            Source::Configured(make) => make(options),
+        }
+    }
 }
 
 /// Every kernel, diagnostics first, then the steps in lecture order.
@@ -20,67 +97,67 @@ pub fn all() -> Vec<Entry> {
             number: None,
             name: "normals",
             summary: "diagnostic: the surface normal at the first hit, as a colour",
-            kernel: &normals,
+            source: Source::Fixed(&normals),
         },
         Entry {
             number: None,
             name: "eyelight",
             summary: "diagnostic: diffuse colour lit from the eye, plus emission",
-            kernel: &eyelight,
+            source: Source::Fixed(&eyelight),
         },
         Entry {
             number: Some(1),
             name: "pixel-sampling",
             summary: "one random sample in each pixel; direct light, hard shadows, constant ambient",
-            kernel: &step01_pixel_sampling::kernel,
+            source: Source::Fixed(&step01_pixel_sampling::kernel),
         },
         Entry {
             number: Some(2),
             name: "box-filter",
             summary: "--num-samples random samples a pixel, averaged (box filter)",
-            kernel: &step02_box_filter::kernel,
+            source: Source::Fixed(&step02_box_filter::kernel),
         },
         Entry {
             number: None,
             name: "jittered",
             summary: "step 02 with jittered samples: floor(sqrt(N))² strata, one sample in each",
-            kernel: &step02_box_filter::kernel_jittered,
+            source: Source::Fixed(&step02_box_filter::kernel_jittered),
         },
         Entry {
             number: None,
             name: "tent-filter",
             summary: "step 02's extra credit: samples splatted with a tent filter of radius 1 pixel",
-            kernel: &step02_box_filter::TENT,
+            source: Source::Fixed(&step02_box_filter::TENT),
         },
         Entry {
             number: None,
             name: "gaussian-filter",
             summary: "step 02's extra credit: samples splatted with a Gaussian (radius 1.5, sigma 0.5)",
-            kernel: &step02_box_filter::GAUSSIAN,
+            source: Source::Fixed(&step02_box_filter::GAUSSIAN),
         },
         Entry {
             number: Some(3),
             name: "orthonormal-basis",
             summary: "the tangent X of the basis built on each hit's normal, as a colour",
-            kernel: &step03_orthonormal_basis::kernel,
+            source: Source::Fixed(&step03_orthonormal_basis::kernel),
         },
         Entry {
             number: None,
             name: "orthonormal-basis-y",
             summary: "step 03's bitangent Y as a colour",
-            kernel: &step03_orthonormal_basis::kernel_y,
+            source: Source::Fixed(&step03_orthonormal_basis::kernel_y),
         },
         Entry {
             number: Some(4),
             name: "hemisphere-sampling",
             summary: "ambient occlusion with cosine-weighted hemisphere samples in place of the constant ambient",
-            kernel: &step04_hemisphere_sampling::COSINE,
+            source: Source::Fixed(&step04_hemisphere_sampling::COSINE),
         },
         Entry {
             number: None,
             name: "ambient-occlusion-uniform",
             summary: "step 04 with uniform hemisphere samples (same mean, more noise)",
-            kernel: &step04_hemisphere_sampling::UNIFORM,
+            source: Source::Fixed(&step04_hemisphere_sampling::UNIFORM),
         },
     ]
 }

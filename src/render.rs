@@ -78,6 +78,8 @@ pub struct RenderArgs {
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub path: kernels::PathOptions,
 }
 
 impl Default for RenderArgs {
@@ -228,7 +230,9 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
         Some(key) => kernels::find(key)?,
         None => kernels::default_entry(),
     };
-    let settings = with_heap(args.settings(), entry.kernel)?;
+    args.path.validate()?;
+    let kernel = entry.kernel(&args.path);
+    let settings = with_heap(args.settings(), kernel.as_ref())?;
     if args.threads == Some(0) {
         return Err("--threads 0: give at least one host thread (or leave it out for all cores)".into());
     }
@@ -252,7 +256,7 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
     let bar = progress_bar();
     let callback = progress_callback(&bar, args.quiet);
     let options = RunOptions { seed: args.seed, threads: args.threads };
-    let result = run(&machine, entry.kernel, &options, Some(&callback)).map_err(|e| e.to_string())?;
+    let result = run(&machine, kernel.as_ref(), &options, Some(&callback)).map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     if !result.output.is_empty() {
         print!("{}", result.output);
