@@ -334,6 +334,9 @@ fn zero_sizes_counts_and_threads_are_errors_naming_the_flag() {
         (["--height", "0"], ["height", "out of range"]),
         (["--num-samples", "0"], ["num-samples", "out of range"]),
         (["--threads", "0"], ["--threads", "0"]),
+        (["--gi-rays", "0"], ["--gi-rays", "out of range"]),
+        (["--min-attenuation", "1.5"], ["--min-attenuation", "out of range"]),
+        (["--min-attenuation", "NaN"], ["--min-attenuation", "out of range"]),
     ] {
         let out = render(&dir, &args);
         let err = assert_handled_error(&out, &dir);
