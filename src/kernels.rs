@@ -159,7 +159,25 @@ pub fn all() -> Vec<Entry> {
             summary: "step 04 with uniform hemisphere samples (same mean, more noise)",
             source: Source::Fixed(&step04_hemisphere_sampling::UNIFORM),
         },
+        Entry {
+            number: Some(5),
+            name: "kajiya-path-tracing",
+            summary: "Kajiya path tracing: cosine-weighted bounces, direct light from one random light at every vertex",
+            source: Source::Configured(kajiya),
+        },
     ]
+}
+
+/// Step 05's kernel with the path options.
+fn kajiya(o: &PathOptions) -> Box<dyn Kernel + Sync> {
+    use step05_kajiya_path_tracing::{Kajiya, KajiyaSettings};
+    Box::new(Kajiya {
+        settings: KajiyaSettings {
+            min_attenuation: o.min_attenuation,
+            roulette_from: (!o.no_roulette).then_some(o.roulette_from),
+            gi_rays: o.gi_rays,
+        },
+    })
 }
 
 /// The most advanced kernel available: the step with the highest number, or the eye-light

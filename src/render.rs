@@ -39,8 +39,9 @@ pub struct RenderArgs {
     /// Samples per pixel, written to header word 17 for the kernel to read
     #[arg(long, default_value_t = 1)]
     pub num_samples: u32,
-    /// Maximum path length, written to header word 16
-    #[arg(long, default_value_t = 1)]
+    /// Maximum path length in segments from the camera (1: emitters seen directly, 2: direct
+    /// light, 8: up to seven bounces), written to header word 16 (simtrax's default is 1)
+    #[arg(long, default_value_t = 8)]
     pub ray_depth: u32,
     /// Self-intersection offset, written to header word 18
     #[arg(long, default_value_t = 1e-4)]
