@@ -12,23 +12,10 @@ const KD: f32 = 0.5;
 /// A 20x20 floor at y = 0 (material 0), optionally a small blocker at y = 0.5 over the
 /// origin, a light of intensity 2 at (0, 1, 0), and a camera at (0, 3, 0) looking down.
 fn scene(blocker: bool) -> Scene {
-    let mut triangles = SceneTriangle::quad(
-        Vec3::new(-10.0, 0.0, -10.0),
-        Vec3::new(-10.0, 0.0, 10.0),
-        Vec3::new(10.0, 0.0, 10.0),
-        Vec3::new(10.0, 0.0, -10.0),
-        0,
-    )
-    .to_vec();
+    let mut triangles = SceneTriangle::floor(Vec3::new(0.0, 0.0, 0.0), 10.0, 0).to_vec();
     if blocker {
         // a small square right under the light, seen from below
-        triangles.extend(SceneTriangle::quad(
-            Vec3::new(-0.3, 0.5, -0.3),
-            Vec3::new(0.3, 0.5, -0.3),
-            Vec3::new(0.3, 0.5, 0.3),
-            Vec3::new(-0.3, 0.5, 0.3),
-            0,
-        ));
+        triangles.extend(SceneTriangle::floor(Vec3::new(0.0, 0.5, 0.0), 0.3, 0));
     }
     let material = Material { kd: Vec3::splat(KD), ..Material::default_grey() };
     Scene::in_memory(

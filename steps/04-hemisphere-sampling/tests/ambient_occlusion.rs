@@ -34,14 +34,7 @@ fn mean_variance(fb: &[Vec3]) -> (f64, f64) {
 /// A 2000 x 2000 floor at y = 0 and, if `wall` is given, a wall in the plane x = wall, 1000 high
 /// and 2000 wide, facing the origin. The camera is never used.
 fn floor_scene(wall: Option<f32>) -> Scene {
-    let mut triangles = SceneTriangle::quad(
-        Vec3::new(-1000.0, 0.0, -1000.0),
-        Vec3::new(-1000.0, 0.0, 1000.0),
-        Vec3::new(1000.0, 0.0, 1000.0),
-        Vec3::new(1000.0, 0.0, -1000.0),
-        0,
-    )
-    .to_vec();
+    let mut triangles = SceneTriangle::floor(Vec3::new(0.0, 0.0, 0.0), 1000.0, 0).to_vec();
     if let Some(x) = wall {
         triangles.extend(SceneTriangle::quad(
             Vec3::new(x, 0.0, -1000.0),

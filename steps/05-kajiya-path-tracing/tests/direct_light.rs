@@ -32,14 +32,7 @@ fn light_triangle() -> [Vec3; 3] {
 /// light of intensity `point`, and a camera at `eye` looking along `gaze` through an image plane
 /// 1e5 away: a field of view of 2e-5 radians, so every pixel sees the same point.
 fn scene(point: PointLight, eye: Vec3, gaze: Vec3) -> Scene {
-    let mut triangles = SceneTriangle::quad(
-        Vec3::new(-10.0, 0.0, -10.0),
-        Vec3::new(-10.0, 0.0, 10.0),
-        Vec3::new(10.0, 0.0, 10.0),
-        Vec3::new(10.0, 0.0, -10.0),
-        0,
-    )
-    .to_vec();
+    let mut triangles = SceneTriangle::floor(Vec3::new(0.0, 0.0, 0.0), 10.0, 0).to_vec();
     triangles.push(SceneTriangle::new(light_triangle(), 1));
     let floor = Material { kd: FLOOR_KD, ..Material::default_grey() };
     let light = Material { kd: Vec3::ZERO, ke: KE, name: "light".into(), ..Material::default_grey() };
@@ -175,21 +168,8 @@ fn depth_two_is_step_01s_direct_light() {
     // A point light over a floor with a small blocker in between (step 01's shading test), no
     // area light: at depth 2, through the pixel centres, the path tracer gives exactly step 01's
     // direct light, shadow included. Settings must not matter: nothing bounces.
-    let mut triangles = SceneTriangle::quad(
-        Vec3::new(-10.0, 0.0, -10.0),
-        Vec3::new(-10.0, 0.0, 10.0),
-        Vec3::new(10.0, 0.0, 10.0),
-        Vec3::new(10.0, 0.0, -10.0),
-        0,
-    )
-    .to_vec();
-    triangles.extend(SceneTriangle::quad(
-        Vec3::new(-0.3, 0.5, -0.3),
-        Vec3::new(0.3, 0.5, -0.3),
-        Vec3::new(0.3, 0.5, 0.3),
-        Vec3::new(-0.3, 0.5, 0.3),
-        0,
-    ));
+    let mut triangles = SceneTriangle::floor(Vec3::new(0.0, 0.0, 0.0), 10.0, 0).to_vec();
+    triangles.extend(SceneTriangle::floor(Vec3::new(0.0, 0.5, 0.0), 0.3, 0));
     let scene = Scene::in_memory(
         triangles,
         vec![Material { kd: FLOOR_KD, ..Material::default_grey() }],

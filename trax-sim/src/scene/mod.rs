@@ -64,6 +64,12 @@ impl SceneTriangle {
         SceneTriangle { p, n: None, uv: None, material }
     }
 
+    /// A horizontal square of side `2·half` centred on `centre`, facing up (+y), as two triangles.
+    pub fn floor(centre: Vec3, half: f32, material: u32) -> [SceneTriangle; 2] {
+        let at = |x: f32, z: f32| centre + Vec3::new(x, 0.0, z);
+        SceneTriangle::quad(at(-half, -half), at(-half, half), at(half, half), at(half, -half), material)
+    }
+
     /// The quad (a, b, c, d) as TRaX splits it: (a, b, c) and (a, c, d).
     pub fn quad(a: Vec3, b: Vec3, c: Vec3, d: Vec3, material: u32) -> [SceneTriangle; 2] {
         [SceneTriangle::new([a, b, c], material), SceneTriangle::new([a, c, d], material)]
