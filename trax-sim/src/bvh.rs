@@ -272,7 +272,7 @@ pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
     traverse(ctx, ray, |ray, addr, tri, t_max| {
         let (p0, p1, p2) = (vec3(&tri[0..3]), vec3(&tri[3..6]), vec3(&tri[6..9]));
         // Accept t == t_max too, so that the tie rule below can see equal hits.
-        let limit = if best.is_some() { f32::from_bits(t_max.to_bits() + 1) } else { t_max };
+        let limit = if best.is_some() { t_max.next_up() } else { t_max };
         if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, limit) {
             let candidate = Hit {
                 t,

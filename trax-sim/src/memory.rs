@@ -162,11 +162,7 @@ impl RegionMap {
     /// The region holding `addr`, or [`RegionKind::Unassigned`] for a gap.
     #[inline]
     pub fn classify(&self, addr: u32) -> RegionKind {
-        let i = self.regions.partition_point(|r| r.end <= addr);
-        match self.regions.get(i) {
-            Some(r) if r.start <= addr => r.kind,
-            _ => RegionKind::Unassigned,
-        }
+        self.region_at(addr).kind
     }
 
     /// The region holding `addr`; for a gap between regions (or past the last one), an
