@@ -78,6 +78,9 @@ impl Kernel for Shared {
     fn heap_words(&self, settings: &Settings) -> u64 {
         self.0.heap_words(settings)
     }
+    fn report(&self, stats: &Stats) -> Option<String> {
+        self.0.report(stats)
+    }
 }
 
 impl Entry {

@@ -221,6 +221,16 @@ impl<'m> ThreadContext<'m> {
         self.rng.next_f32()
     }
 
+    /// Adds `n` to the kernel's own counter `slot` (0 to [`crate::stats::KERNEL_COUNTERS`] - 1;
+    /// other slots are ignored). A host-side tally for the report, like a simulator's
+    /// performance counter: it costs the kernel nothing and is not a memory access.
+    #[inline]
+    pub fn count(&mut self, slot: usize, n: u64) {
+        if let Some(c) = self.stats.kernel.0.get_mut(slot) {
+            *c += n;
+        }
+    }
+
     /// Returns the old value of global register `reg`, then adds 1. Register 0 belongs to the
     /// runner's pixel loop.
     pub fn atomicinc(&mut self, reg: i32) -> i32 {

@@ -45,7 +45,7 @@ pub mod prelude {
     pub use crate::machine::Machine;
     pub use crate::ray::{Hit, Ray, RayKind};
     pub use crate::rng::Uniform;
-    pub use crate::runner::{Kernel, RunOptions, RunResult, run};
+    pub use crate::runner::{Kernel, RunOptions, RunResult, run, run_cancellable};
     pub use crate::scene::{ScenePaths, load_scene};
     pub use crate::stats::Stats;
     pub use crate::trax_printf;

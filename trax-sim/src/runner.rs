@@ -8,7 +8,7 @@
 //! and its statistics are summed in pixel order, so the framebuffer and the report are the
 //! same at any host thread count.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
@@ -40,6 +40,12 @@ pub trait Kernel: Sync {
     /// Heap words the kernel needs with these settings (see [`crate::layout::Settings::heap_words`]).
     fn heap_words(&self, _settings: &crate::layout::Settings) -> u64 {
         0
+    }
+
+    /// What the kernel's own counters ([`Stats::kernel`]) say, as lines for the report after a
+    /// render; `None` if it keeps none.
+    fn report(&self, _stats: &Stats) -> Option<String> {
+        None
     }
 }
 
@@ -85,6 +91,8 @@ pub struct RunResult {
 pub enum RunError {
     Fault(KernelFault),
     ThreadPool(String),
+    /// The cancel flag of [`run_cancellable`] was raised; the framebuffer is incomplete.
+    Cancelled,
 }
 
 impl std::fmt::Display for RunError {
@@ -95,6 +103,7 @@ impl std::fmt::Display for RunError {
                 write!(f, "pixel (i={}, j={}): BVH traversal stack overflow at node {node}", pixel.0, pixel.1)
             }
             RunError::ThreadPool(e) => write!(f, "cannot start the host threads: {e}"),
+            RunError::Cancelled => write!(f, "the render was interrupted"),
         }
     }
 }
@@ -120,6 +129,18 @@ pub fn run(
     options: &RunOptions,
     progress: Option<&(dyn Fn(Progress) + Sync)>,
 ) -> Result<RunResult, RunError> {
+    run_cancellable(machine, kernel, options, progress, &AtomicBool::new(false))
+}
+
+/// [`run`], stopping early with [`RunError::Cancelled`] once `cancel` is raised (from a Ctrl-C
+/// handler, say): blocks not yet started are skipped, so the run ends within one block's time.
+pub fn run_cancellable(
+    machine: &Machine,
+    kernel: &dyn Kernel,
+    options: &RunOptions,
+    progress: Option<&(dyn Fn(Progress) + Sync)>,
+    cancel: &AtomicBool,
+) -> Result<RunResult, RunError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = options.threads {
         builder = builder.num_threads(n);
@@ -135,6 +156,8 @@ pub fn run(
     // The lowest block that faulted: blocks after it are skipped, blocks before it still run,
     // so the error reported is the first fault in pixel order whatever the scheduling.
     let first_fault = AtomicU64::new(u64::MAX);
+    // Whether a block was left out because of `cancel`.
+    let skipped = AtomicBool::new(false);
     let done = AtomicU64::new(0);
     let rays = AtomicU64::new(0);
     let start = Instant::now();
@@ -149,6 +172,10 @@ pub fn run(
                     let mut stats = Stats::default();
                     let mut output = String::new();
                     if b > first_fault.load(Ordering::Relaxed) {
+                        return (stats, output, None);
+                    }
+                    if cancel.load(Ordering::Relaxed) {
+                        skipped.store(true, Ordering::Relaxed);
                         return (stats, output, None);
                     }
                     let local = b - first_block;
@@ -180,6 +207,9 @@ pub fn run(
         results.extend(pass_results);
         if faulted {
             break;
+        }
+        if skipped.load(Ordering::Relaxed) {
+            return Err(RunError::Cancelled);
         }
     }
 

@@ -86,6 +86,30 @@ pub struct Stats {
     pub trax_rand_calls: u64,
     pub atomic_ops: u64,
     pub printf_calls: u64,
+    /// A kernel's own counts ([`crate::context::ThreadContext::count`]): what slot `k` means
+    /// is the kernel's business ([`crate::runner::Kernel::report`] explains them). Integers, so
+    /// that sums do not depend on the order pixels finish in.
+    #[serde(skip_serializing_if = "KernelCounters::is_zero")]
+    pub kernel: KernelCounters,
+}
+
+/// Slots of [`Stats::kernel`].
+pub const KERNEL_COUNTERS: usize = 24;
+
+/// A kernel's own counts: [`KERNEL_COUNTERS`] integers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct KernelCounters(pub [u64; KERNEL_COUNTERS]);
+
+impl Default for KernelCounters {
+    fn default() -> Self {
+        KernelCounters([0; KERNEL_COUNTERS])
+    }
+}
+
+impl KernelCounters {
+    pub fn is_zero(&self) -> bool {
+        self.0.iter().all(|&n| n == 0)
+    }
 }
 
 impl Stats {
@@ -104,6 +128,9 @@ impl Stats {
         self.trax_rand_calls += o.trax_rand_calls;
         self.atomic_ops += o.atomic_ops;
         self.printf_calls += o.printf_calls;
+        for (a, b) in self.kernel.0.iter_mut().zip(o.kernel.0) {
+            *a += b;
+        }
     }
 
     /// The short report printed after a render.

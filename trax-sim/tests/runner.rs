@@ -195,3 +195,37 @@ fn a_second_pass_sees_all_of_the_first() {
     assert_eq!(images[0], images[1]);
     assert_eq!(images[0], images[2]);
 }
+
+#[test]
+fn a_raised_cancel_flag_stops_the_run() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let m = cornell(64, 64);
+    let options = RunOptions { seed: 1, threads: Some(1) };
+    // raised after the first block of 64 pixels: the other 63 blocks are skipped
+    let cancel = AtomicBool::new(false);
+    let raise = |_: trax_sim::runner::Progress| cancel.store(true, Ordering::Relaxed);
+    let r = run_cancellable(&m, &noisy_kernel, &options, Some(&raise), &cancel);
+    assert!(matches!(r, Err(trax_sim::runner::RunError::Cancelled)), "{r:?}");
+    // never raised: the run completes as `run` does
+    let cancel = AtomicBool::new(false);
+    let r = run_cancellable(&m, &noisy_kernel, &options, None, &cancel).unwrap();
+    assert_eq!(r.stats.pixels, 64 * 64);
+}
+
+/// Counts a kernel keeps itself: slot 0 once a pixel, slot 3 the pixel's column.
+fn counting_kernel(ctx: &mut ThreadContext, px: Pixel) {
+    ctx.count(0, 1);
+    ctx.count(3, px.j as u64);
+    ctx.count(usize::MAX, 7); // outside the slots: ignored
+}
+
+#[test]
+fn kernel_counters_are_summed_over_pixels_at_any_thread_count() {
+    let m = cornell(16, 8);
+    for threads in [1, 2, 8] {
+        let r = run(&m, &counting_kernel, &RunOptions { seed: 1, threads: Some(threads) }, None).unwrap();
+        assert_eq!(r.stats.kernel.0[0], 16 * 8);
+        assert_eq!(r.stats.kernel.0[3], 8 * (0..16).sum::<u64>());
+        assert_eq!(r.stats.kernel.0.iter().sum::<u64>(), 16 * 8 + 8 * 120);
+    }
+}
