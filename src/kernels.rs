@@ -17,7 +17,7 @@ pub struct PathOptions {
     /// Path tracing: end a path once its attenuation falls below this (biased: loses energy)
     #[arg(long, value_name = "X")]
     pub min_attenuation: Option<f32>,
-    /// Path tracing: GI rays at the first hit point, each continuing its own path
+    /// Kajiya path tracing (step 05): GI rays at the first hit point, each continuing its own path
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub gi_rays: u32,
 }
@@ -168,19 +168,32 @@ pub fn all() -> Vec<Entry> {
             summary: "Kajiya path tracing: cosine-weighted bounces, direct light from one random light at every vertex",
             source: Source::Configured(kajiya),
         },
+        Entry {
+            number: Some(6),
+            name: "pure-path-tracing",
+            summary: "pure path tracing: emission from materials only; mirrors and glass; caustics for free",
+            source: Source::Configured(pure),
+        },
     ]
+}
+
+/// How paths end, from the path options.
+fn termination_settings(o: &PathOptions) -> step05_kajiya_path_tracing::KajiyaSettings {
+    step05_kajiya_path_tracing::KajiyaSettings {
+        min_attenuation: o.min_attenuation,
+        roulette_from: (!o.no_roulette).then_some(o.roulette_from),
+        gi_rays: o.gi_rays,
+    }
+}
+
+/// Step 06's kernel with the path options.
+fn pure(o: &PathOptions) -> Box<dyn Kernel + Sync> {
+    Box::new(step06_pure_path_tracing::PurePathTracer { settings: termination_settings(o) })
 }
 
 /// Step 05's kernel with the path options.
 fn kajiya(o: &PathOptions) -> Box<dyn Kernel + Sync> {
-    use step05_kajiya_path_tracing::{Kajiya, KajiyaSettings};
-    Box::new(Kajiya {
-        settings: KajiyaSettings {
-            min_attenuation: o.min_attenuation,
-            roulette_from: (!o.no_roulette).then_some(o.roulette_from),
-            gi_rays: o.gi_rays,
-        },
-    })
+    Box::new(step05_kajiya_path_tracing::Kajiya { settings: termination_settings(o) })
 }
 
 /// The most advanced kernel available: the step with the highest number, or the eye-light

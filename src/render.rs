@@ -160,6 +160,8 @@ pub struct Rendered {
     pub result: RunResult,
     pub scene: Scene,
     pub kernel: &'static str,
+    /// The kernel's own report on its counters, if it keeps any.
+    pub report: Option<String>,
     pub png: PathBuf,
     pub exr: PathBuf,
 }
@@ -293,7 +295,8 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
         })
         .map_err(|e| format!("cannot write {}: {e}", json.display()))?;
     }
-    Ok(Rendered { machine, result, scene, kernel: entry.name, png, exr })
+    let report = kernel.report(&result.stats);
+    Ok(Rendered { machine, result, scene, kernel: entry.name, report, png, exr })
 }
 
 /// The banner and report printed after a render.
@@ -314,6 +317,9 @@ pub fn summary(r: &Rendered) -> String {
         text += &format!("   skipped {} degenerate triangle(s)\n", r.scene.degenerate_triangles);
     }
     text += &r.result.stats.report();
+    if let Some(extra) = &r.report {
+        text += extra;
+    }
     text += &format!(
         "Host time: {:.3} s on {} thread(s), {:.2} M rays/s\n",
         secs,

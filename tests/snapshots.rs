@@ -56,7 +56,7 @@ fn digest(r: &Rendered) -> String {
         }
         s.push('\n');
     }
-    s + &r.result.stats.report()
+    s + &r.result.stats.report() + r.report.as_deref().unwrap_or("")
 }
 
 #[test]
