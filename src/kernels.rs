@@ -2,6 +2,7 @@
 //! diagnostics that need no lesson.
 
 use clap::Args;
+use step06_pure_path_tracing::tonemap::ToneMapKind;
 use trax_sim::layout::Settings;
 use trax_sim::prelude::*;
 
@@ -60,6 +61,8 @@ pub struct Entry {
     pub name: &'static str,
     pub summary: &'static str,
     pub source: Source,
+    /// How `trax render` tone maps this kernel's PNG unless `--tonemap` says otherwise.
+    pub tonemap: ToneMapKind,
 }
 
 /// A fixed kernel behind a box, so both sources look alike to the runner.
@@ -101,78 +104,91 @@ pub fn all() -> Vec<Entry> {
             name: "normals",
             summary: "diagnostic: the surface normal at the first hit, as a colour",
             source: Source::Fixed(&normals),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: None,
             name: "eyelight",
             summary: "diagnostic: diffuse colour lit from the eye, plus emission",
             source: Source::Fixed(&eyelight),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: Some(1),
             name: "pixel-sampling",
             summary: "one random sample in each pixel; direct light, hard shadows, constant ambient",
             source: Source::Fixed(&step01_pixel_sampling::kernel),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: Some(2),
             name: "box-filter",
             summary: "--num-samples random samples a pixel, averaged (box filter)",
             source: Source::Fixed(&step02_box_filter::kernel),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: None,
             name: "jittered",
             summary: "step 02 with jittered samples: floor(sqrt(N))² strata, one sample in each",
             source: Source::Fixed(&step02_box_filter::kernel_jittered),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: None,
             name: "tent-filter",
             summary: "step 02's extra credit: samples splatted with a tent filter of radius 1 pixel",
             source: Source::Fixed(&step02_box_filter::TENT),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: None,
             name: "gaussian-filter",
             summary: "step 02's extra credit: samples splatted with a Gaussian (radius 1.5, sigma 0.5)",
             source: Source::Fixed(&step02_box_filter::GAUSSIAN),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: Some(3),
             name: "orthonormal-basis",
             summary: "the tangent X of the basis built on each hit's normal, as a colour",
             source: Source::Fixed(&step03_orthonormal_basis::kernel),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: None,
             name: "orthonormal-basis-y",
             summary: "step 03's bitangent Y as a colour",
             source: Source::Fixed(&step03_orthonormal_basis::kernel_y),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: Some(4),
             name: "hemisphere-sampling",
             summary: "ambient occlusion with cosine-weighted hemisphere samples in place of the constant ambient",
             source: Source::Fixed(&step04_hemisphere_sampling::COSINE),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: None,
             name: "ambient-occlusion-uniform",
             summary: "step 04 with uniform hemisphere samples (same mean, more noise)",
             source: Source::Fixed(&step04_hemisphere_sampling::UNIFORM),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: Some(5),
             name: "kajiya-path-tracing",
             summary: "Kajiya path tracing: cosine-weighted bounces, direct light from one random light at every vertex",
             source: Source::Configured(kajiya),
+            tonemap: ToneMapKind::Clamp,
         },
         Entry {
             number: Some(6),
             name: "pure-path-tracing",
             summary: "pure path tracing: emission from materials only; mirrors and glass; caustics for free",
             source: Source::Configured(pure),
+            tonemap: ToneMapKind::Reinhard,
         },
     ]
 }

@@ -3,9 +3,11 @@
 //! The binary (`src/main.rs`) parses the command line; everything it does lives here so that
 //! tests can call it too.
 
+pub mod accumulate;
 pub mod bench;
 pub mod kernels;
 pub mod render;
+pub mod tonemap_cmd;
 
 use std::path::PathBuf;
 

@@ -2,18 +2,20 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
-use std::time::Duration;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use trax_sim::layout::{Hardware, LayoutError, Settings};
+use step06_pure_path_tracing::tonemap::{self, ToneMap, ToneMapKind};
+use trax_sim::layout::{Hardware, LayoutError, Settings, header};
 use trax_sim::output;
 use trax_sim::prelude::*;
-use trax_sim::runner::Progress;
+use trax_sim::runner::{Progress, RunError};
 use trax_sim::scene::Scene;
 
+use crate::accumulate::{self, Accumulation};
 use crate::kernels;
 
 /// Flags of `trax render` (simtrax's names where simtrax has the flag).
@@ -76,6 +78,31 @@ pub struct RenderArgs {
     /// L2 groups on the chip
     #[arg(long, default_value_t = Hardware::default().num_l2s)]
     pub num_l2s: u32,
+    /// Samples a pixel in each pass: after every pass the sum so far is saved in PREFIX.accum,
+    /// so Ctrl-C or --max-passes loses no finished pass, and --resume continues. The image
+    /// depends on --seed and --pass-samples, never on --threads
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    pub pass_samples: u32,
+    /// Continue the render saved in PREFIX.accum up to --num-samples (same scene, kernel, size,
+    /// seed and --pass-samples; the result is the same bytes as a render that never stopped)
+    #[arg(long)]
+    pub resume: bool,
+    /// Stop after this many passes in this run, as Ctrl-C would: write the image so far and
+    /// keep PREFIX.accum for --resume
+    #[arg(long, value_name = "N")]
+    pub max_passes: Option<u32>,
+    /// How the PNG is tone mapped: clamp, exposure, reinhard or filmic [default: reinhard for
+    /// pure path tracing, clamp for the other kernels]. The EXR is always the linear image
+    #[arg(long, value_name = "OPERATOR")]
+    pub tonemap: Option<String>,
+    /// Exposure (a multiplier) before tone mapping [default: automatic, mapping the image's
+    /// log-average luminance to 0.18]; not used by clamp
+    #[arg(long, value_name = "X")]
+    pub exposure: Option<f32>,
+    /// Reinhard's white point: the exposed luminance that maps to white [default: the image's
+    /// brightest pixel]
+    #[arg(long, value_name = "L")]
+    pub white: Option<f32>,
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
@@ -130,6 +157,8 @@ struct JsonReport<'a> {
     scene: SceneSummary,
     settings: Settings,
     seed: u64,
+    samples: SampleSummary,
+    tonemap: String,
     stats: &'a Stats,
     /// Not part of the deterministic result.
     timing: Timing,
@@ -148,6 +177,15 @@ struct SceneSummary {
     memory_words: u32,
 }
 
+/// Samples in the image, and how they were rendered; the statistics count this run's passes.
+#[derive(Serialize)]
+struct SampleSummary {
+    per_pixel: u32,
+    passes: u32,
+    passes_this_run: u32,
+    complete: bool,
+}
+
 #[derive(Serialize)]
 struct Timing {
     seconds: f64,
@@ -162,6 +200,17 @@ pub struct Rendered {
     pub kernel: &'static str,
     /// The kernel's own report on its counters, if it keeps any.
     pub report: Option<String>,
+    /// The linear image written to the EXR (bottom row first).
+    pub image: Vec<Vec3>,
+    /// The operator the PNG was tone mapped with.
+    pub tonemap: ToneMap,
+    /// Samples a pixel in the image, and the passes they took (all runs; this run's).
+    pub samples: u32,
+    pub passes: u32,
+    pub passes_this_run: u32,
+    pub ending: Ending,
+    /// The saved state (PREFIX.accum), if the render has one.
+    pub state: Option<PathBuf>,
     pub png: PathBuf,
     pub exr: PathBuf,
 }
@@ -209,36 +258,72 @@ pub fn progress_bar() -> ProgressBar {
 }
 
 /// Feeds the runner's progress into `bar`, showing it (on a terminal, unless `quiet`) once the
-/// render has run for a second.
-pub fn progress_callback(bar: &ProgressBar, quiet: bool) -> impl Fn(Progress) + Sync + '_ {
-    let shown = Once::new();
+/// render has run for a second. `done_before` and `total` count pixel-passes over the whole
+/// render, of which this run is a part (a render in passes runs the runner once a pass).
+pub fn progress_callback(
+    bar: &ProgressBar,
+    quiet: bool,
+    done_before: u64,
+    total: u64,
+    started: Instant,
+) -> impl Fn(Progress) + Sync + '_ {
     let visible = !quiet && std::io::stderr().is_terminal();
     move |p: Progress| {
-        if visible && p.elapsed > Duration::from_secs(1) {
-            shown.call_once(|| {
-                bar.set_length(p.pixels_total);
-                bar.set_draw_target(ProgressDrawTarget::stderr());
-            });
+        if visible && started.elapsed() > Duration::from_secs(1) && bar.is_hidden() {
+            bar.set_length(total);
+            bar.set_draw_target(ProgressDrawTarget::stderr());
         }
-        bar.set_position(p.pixels_done);
+        bar.set_position(done_before + p.pixels_done);
         let secs = p.elapsed.as_secs_f64().max(1e-9);
         bar.set_message(format!("{:.2} M rays/s", p.rays as f64 / secs / 1e6));
     }
 }
 
+/// How a render ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// Every sample a pixel asked for is in the image.
+    Complete,
+    /// Stopped early (Ctrl-C, or --max-passes) after a finished pass; --resume continues.
+    Stopped,
+}
+
 /// Renders and writes `PREFIX.png` and `PREFIX.exr` (and `--json`). Messages for the
 /// user go to stderr; the returned error is the one line to print.
 pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
+    render_with(args, &AtomicBool::new(false))
+}
+
+/// [`render`], stopping after the current block of pixels once `cancel` is raised (Ctrl-C):
+/// the passes finished so far are written out, as after `--max-passes`.
+pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, String> {
     let entry = match &args.step {
         Some(key) => kernels::find(key)?,
         None => kernels::default_entry(),
     };
     args.path.validate()?;
-    let kernel = entry.kernel(&args.path);
-    let settings = with_heap(args.settings(), kernel.as_ref())?;
+    args.settings().validate().map_err(|e| e.to_string())?;
+    if args.pass_samples == 0 {
+        return Err("--pass-samples 0: a pass needs at least one sample a pixel".into());
+    }
+    if args.max_passes == Some(0) {
+        return Err("--max-passes 0: run at least one pass (or leave it out)".into());
+    }
     if args.threads == Some(0) {
         return Err("--threads 0: give at least one host thread (or leave it out for all cores)".into());
     }
+    let tonemap_kind = match &args.tonemap {
+        Some(name) => parse_tonemap(name)?,
+        None => entry.tonemap,
+    };
+    check_tonemap_numbers(args.exposure, args.white)?;
+    let kernel = entry.kernel(&args.path);
+    // The machine is laid out for a full pass, whatever the total, so that a render and its
+    // continuation have the same memory image.
+    let pass_samples = args.pass_samples.min(args.num_samples.max(1));
+    let mut settings = args.settings();
+    settings.num_samples = if args.resume { args.pass_samples } else { pass_samples };
+    let settings = with_heap(settings, kernel.as_ref())?;
     let paths = args.scene_paths();
     let scene = load_scene(&paths).map_err(|e| e.to_string())?;
     for w in &scene.warnings {
@@ -250,23 +335,100 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
     })?;
     let png = with_extension(&args.output_prefix, "png");
     let exr = with_extension(&args.output_prefix, "exr");
+    let state = with_extension(&args.output_prefix, "accum");
     // Before the render, so a bad output path does not waste it.
     prepare_directory(&png)?;
     if let Some(json) = &args.json {
         prepare_directory(json)?;
     }
 
+    let identity = format!("{} {:?} depth {} epsilon {}", entry.name, args.path, args.ray_depth, args.epsilon);
+    let fresh = Accumulation::new(
+        args.width,
+        args.height,
+        args.seed,
+        settings.num_samples,
+        accumulate::fingerprint(&machine, &identity),
+    );
+    let mut acc = if args.resume {
+        let saved = Accumulation::load(&state)?;
+        saved.matches(&fresh).map_err(|e| format!("cannot resume from {}: {e}", state.display()))?;
+        if saved.samples >= args.num_samples {
+            eprintln!(
+                "{} already holds {} samples a pixel (--num-samples {}): writing the images again",
+                state.display(),
+                saved.samples,
+                args.num_samples
+            );
+        }
+        saved
+    } else {
+        fresh
+    };
+
+    let per_pass = acc.pass_samples;
+    let remaining_passes = args.num_samples.saturating_sub(acc.samples).div_ceil(per_pass);
+    let kernel_passes = kernel.passes().max(1) as u64;
+    let pixels = args.width as u64 * args.height as u64;
+    let total = remaining_passes as u64 * kernel_passes * pixels;
     let bar = progress_bar();
-    let callback = progress_callback(&bar, args.quiet);
-    let options = RunOptions { seed: args.seed, threads: args.threads };
-    let result = run(&machine, kernel.as_ref(), &options, Some(&callback)).map_err(|e| e.to_string())?;
+    let started = Instant::now();
+    let mut stats = Stats::default();
+    let mut printed = String::new();
+    let mut host_threads = 0;
+    let mut ending = Ending::Complete;
+    let mut passes_run = 0u32;
+    while acc.samples < args.num_samples {
+        if args.max_passes.is_some_and(|m| passes_run >= m) {
+            ending = Ending::Stopped;
+            break;
+        }
+        let samples = per_pass.min(args.num_samples - acc.samples);
+        machine.memory().write_i32s(header::NUM_SAMPLES as usize, &[samples as i32]);
+        let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
+        let options = RunOptions { seed: accumulate::pass_seed(args.seed, acc.passes), threads: args.threads };
+        match run_cancellable(&machine, kernel.as_ref(), &options, Some(&callback), cancel) {
+            Ok(result) => {
+                stats.merge(&result.stats);
+                printed.push_str(&result.output);
+                host_threads = result.host_threads;
+            }
+            Err(RunError::Cancelled) => {
+                ending = Ending::Stopped;
+                break;
+            }
+            Err(e) => {
+                bar.finish_and_clear();
+                return Err(e.to_string());
+            }
+        }
+        acc.add_pass(&machine.framebuffer(), samples);
+        passes_run += 1;
+        if remaining_passes > 1 || args.resume || acc.passes > 1 {
+            acc.save(&state).map_err(|e| format!("cannot write {}: {e}", state.display()))?;
+        }
+    }
     bar.finish_and_clear();
-    if !result.output.is_empty() {
-        print!("{}", result.output);
+    let elapsed = started.elapsed();
+    if !printed.is_empty() {
+        print!("{printed}");
+    }
+    if acc.samples == 0 {
+        return Err("interrupted before the first pass finished: nothing written".into());
+    }
+    if ending == Ending::Stopped && !state.exists() {
+        acc.save(&state).map_err(|e| format!("cannot write {}: {e}", state.display()))?;
     }
 
-    output::write_png(&machine, &png).map_err(|e| format!("cannot write {}: {e}", png.display()))?;
-    output::write_exr(&machine, &exr).map_err(|e| format!("cannot write {}: {e}", exr.display()))?;
+    // One pass: the framebuffer itself, bit for bit; several: their mean.
+    let image = if acc.passes == 1 { machine.framebuffer() } else { acc.mean() };
+    let tonemap = tonemap::resolve(tonemap_kind, &image, args.exposure, args.white);
+    let display = tonemap.apply_image(&image);
+    output::write_png_pixels(args.width, args.height, &display, &png)
+        .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
+    output::write_exr_pixels(args.width, args.height, &image, &exr)
+        .map_err(|e| format!("cannot write {}: {e}", exr.display()))?;
+    let result = RunResult { stats, output: printed, elapsed, host_threads };
 
     if let Some(json) = &args.json {
         let report = JsonReport {
@@ -284,6 +446,13 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
             },
             settings,
             seed: args.seed,
+            samples: SampleSummary {
+                per_pixel: acc.samples,
+                passes: acc.passes,
+                passes_this_run: passes_run,
+                complete: ending == Ending::Complete,
+            },
+            tonemap: format!("{tonemap:?}"),
             stats: &result.stats,
             timing: Timing { seconds: result.elapsed.as_secs_f64(), host_threads: result.host_threads },
         };
@@ -296,7 +465,45 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
         .map_err(|e| format!("cannot write {}: {e}", json.display()))?;
     }
     let report = kernel.report(&result.stats);
-    Ok(Rendered { machine, result, scene, kernel: entry.name, report, png, exr })
+    Ok(Rendered {
+        machine,
+        result,
+        scene,
+        kernel: entry.name,
+        report,
+        image,
+        tonemap,
+        samples: acc.samples,
+        passes: acc.passes,
+        passes_this_run: passes_run,
+        ending,
+        state: state.exists().then_some(state),
+        png,
+        exr,
+    })
+}
+
+/// `--tonemap NAME`.
+pub fn parse_tonemap(name: &str) -> Result<ToneMapKind, String> {
+    ToneMapKind::parse(name).ok_or_else(|| {
+        let names: Vec<&str> = ToneMapKind::ALL.iter().map(|k| k.name()).collect();
+        format!("--tonemap {name}: no such operator; choose one of {}", names.join(", "))
+    })
+}
+
+/// Checks --exposure and --white before anything is rendered.
+pub fn check_tonemap_numbers(exposure: Option<f32>, white: Option<f32>) -> Result<(), String> {
+    if let Some(x) = exposure
+        && !(x.is_finite() && x > 0.0)
+    {
+        return Err(format!("--exposure {x}: give a positive number"));
+    }
+    if let Some(w) = white
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(format!("--white {w}: give a positive number"));
+    }
+    Ok(())
 }
 
 /// The banner and report printed after a render.
@@ -304,15 +511,22 @@ pub fn summary(r: &Rendered) -> String {
     let s = r.machine.settings();
     let secs = r.result.elapsed.as_secs_f64().max(1e-9);
     let mut text = format!(
-        "trax-sim: kernel '{}' on {} ({} triangles, {} BVH nodes), {}x{}, {} sample(s) per pixel\n",
+        "trax-sim: kernel '{}' on {} ({} triangles, {} BVH nodes), {}x{}, {} sample(s) per pixel",
         r.kernel,
         r.scene.model_path.display(),
         r.scene.triangles.len(),
         r.machine.layout().num_nodes,
         s.width,
         s.height,
-        s.num_samples
+        r.samples
     );
+    if r.passes > 1 {
+        text += &format!(" in {} passes", r.passes);
+        if r.passes_this_run != r.passes {
+            text += &format!(" ({} in this run; the statistics count these)", r.passes_this_run);
+        }
+    }
+    text.push('\n');
     if r.scene.degenerate_triangles > 0 {
         text += &format!("   skipped {} degenerate triangle(s)\n", r.scene.degenerate_triangles);
     }
@@ -326,6 +540,27 @@ pub fn summary(r: &Rendered) -> String {
         r.result.host_threads,
         r.result.stats.rays.total() as f64 / secs / 1e6
     );
-    text += &format!("Wrote {} and {}\n", r.png.display(), r.exr.display());
+    text += &format!("PNG tone mapped: {}\n", describe(&r.tonemap));
+    text += &format!("Wrote {} and {}", r.png.display(), r.exr.display());
+    if let Some(state) = &r.state {
+        text += &format!(" (the sum so far: {})", state.display());
+    }
+    text.push('\n');
+    if r.ending == Ending::Stopped {
+        text += &format!(
+            "Stopped after {} samples a pixel; `trax render --resume` with the same flags continues\n",
+            r.samples
+        );
+    }
     text
+}
+
+/// An operator with its numbers, for the report.
+pub fn describe(t: &ToneMap) -> String {
+    match *t {
+        ToneMap::Clamp => "clamp (values above 1 are white)".into(),
+        ToneMap::Exposure { exposure } => format!("exposure {exposure:.4}"),
+        ToneMap::Reinhard { exposure, white } => format!("reinhard, exposure {exposure:.4}, white {white:.4}"),
+        ToneMap::Filmic { exposure } => format!("filmic, exposure {exposure:.4}"),
+    }
 }

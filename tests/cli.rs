@@ -499,3 +499,196 @@ fn json_directories_are_created_and_bad_json_paths_are_errors() {
     let err = assert_handled_error(&out, &dir);
     assert_mentions(&err, &["cannot write", "is not a directory", &afile.display().to_string()]);
 }
+
+// ---------------------------------------------------------------------------------------
+// Long renders: passes, --resume, Ctrl-C, tone mapping flags
+
+fn read(path: &Path) -> Vec<u8> {
+    fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
+}
+
+#[test]
+fn a_stopped_and_resumed_render_is_the_render_that_never_stopped() {
+    let dir = TestDir::new("resume");
+    let whole = dir.path.join("whole");
+    let flags = ["--step", "6", "--num-samples", "48", "--pass-samples", "16", "--seed", "5"];
+    assert_success(&render_to(&dir, &whole, &flags));
+    // the same render, stopped after one pass of three, then resumed twice (one pass each)
+    let parts = dir.path.join("parts");
+    let mut stopped: Vec<&str> = flags.to_vec();
+    stopped.extend(["--max-passes", "1"]);
+    let out = render_to(&dir, &parts, &stopped);
+    assert_success(&out);
+    assert_mentions(&stdout(&out), &["Stopped after 16 samples a pixel", "--resume"]);
+    assert!(dir.path.join("parts.accum").exists(), "no saved state after a stopped render");
+    assert_ne!(read(&dir.path.join("parts.exr")), read(&dir.path.join("whole.exr")));
+    stopped.push("--resume");
+    assert_mentions(&stdout(&assert_ok(render_to(&dir, &parts, &stopped))), &["32 sample(s) per pixel in 2 passes"]);
+    let mut resumed: Vec<&str> = flags.to_vec();
+    resumed.push("--resume");
+    assert_ok(render_to(&dir, &parts, &resumed));
+    for ext in ["exr", "png"] {
+        let (a, b) = (dir.path.join(format!("whole.{ext}")), dir.path.join(format!("parts.{ext}")));
+        assert!(read(&a) == read(&b), "{} and {} differ", a.display(), b.display());
+    }
+    // a finished render can be taken further
+    let mut more: Vec<&str> = vec!["--step", "6", "--num-samples", "64", "--pass-samples", "16", "--seed", "5"];
+    more.push("--resume");
+    assert_mentions(&stdout(&assert_ok(render_to(&dir, &parts, &more))), &["64 sample(s) per pixel in 4 passes"]);
+}
+
+#[track_caller]
+fn assert_ok(out: Output) -> Output {
+    assert_success(&out);
+    out
+}
+
+#[test]
+fn resume_refuses_a_state_of_another_render() {
+    let dir = TestDir::new("resume-mismatch");
+    let prefix = dir.path.join("saved");
+    let flags = ["--step", "6", "--num-samples", "32", "--pass-samples", "16", "--max-passes", "1"];
+    // nothing saved yet
+    let mut args = flags.to_vec();
+    args.push("--resume");
+    let out = render_to(&dir, &prefix, &args);
+    assert_eq!(out.status.code(), Some(1));
+    assert_mentions(&stderr(&out), &["cannot read", "saved.accum"]);
+    assert_ok(render_to(&dir, &prefix, &flags));
+    let before = read(&dir.path.join("saved.exr"));
+    let other_model = dir.model("other", GOOD_TRIANGLE);
+    for (flag, value, needle) in [
+        ("--seed", "9", "--seed"),
+        ("--pass-samples", "8", "--pass-samples"),
+        ("--width", "32", "--width"),
+        ("--ray-depth", "3", "another scene, kernel or setting"),
+        ("--step", "5", "another scene, kernel or setting"),
+        ("--model", path_arg(&other_model), "another scene, kernel or setting"),
+    ] {
+        // the saved render's flags, with one changed
+        let mut changed: Vec<&str> = args.clone();
+        match changed.iter().position(|a| *a == flag) {
+            Some(i) => changed[i + 1] = value,
+            None => changed.extend([flag, value]),
+        }
+        let out = render_to(&dir, &prefix, &changed);
+        assert_no_panic(&out);
+        assert_eq!(out.status.code(), Some(1), "{flag} {value}: {}", stderr(&out));
+        assert_mentions(&stderr(&out), &["cannot resume from", "saved.accum", needle]);
+        assert_eq!(read(&dir.path.join("saved.exr")), before, "{flag} {value}: a refused resume rewrote the image");
+    }
+    // a damaged state names the file
+    fs::write(dir.path.join("saved.accum"), b"TRAXACC1 but short").unwrap();
+    let out = render_to(&dir, &prefix, &args);
+    assert_mentions(&stderr(&out), &["saved.accum", "not a saved render"]);
+}
+
+#[test]
+fn bad_pass_and_tone_mapping_flags_are_errors_naming_the_flag() {
+    let dir = TestDir::new("tonemap-flags");
+    for (args, needles) in [
+        (vec!["--tonemap", "aces2"], vec!["--tonemap aces2", "clamp, exposure, reinhard, filmic"]),
+        (vec!["--exposure=-1"], vec!["--exposure"]),
+        (vec!["--exposure", "inf"], vec!["--exposure"]),
+        (vec!["--white", "NaN"], vec!["--white"]),
+        (vec!["--white", "0"], vec!["--white"]),
+        (vec!["--pass-samples", "0"], vec!["--pass-samples"]),
+        (vec!["--max-passes", "0"], vec!["--max-passes"]),
+    ] {
+        let out = render(&dir, &args);
+        let err = assert_handled_error(&out, &dir);
+        assert_mentions(&err, &needles);
+    }
+}
+
+#[test]
+fn tone_mapping_changes_the_png_and_never_the_exr() {
+    let dir = TestDir::new("tonemap-exr");
+    let mut images = Vec::new();
+    for op in ["clamp", "exposure", "reinhard", "filmic"] {
+        let prefix = dir.path.join(op);
+        let out = assert_ok(render_to(&dir, &prefix, &["--step", "6", "--num-samples", "8", "--tonemap", op]));
+        assert_mentions(&stdout(&out), &["PNG tone mapped: ", op]);
+        images.push((read(&dir.path.join(format!("{op}.exr"))), read(&dir.path.join(format!("{op}.png")))));
+    }
+    for (exr, png) in &images[1..] {
+        assert!(*exr == images[0].0, "tone mapping changed the linear EXR");
+        assert!(*png != images[0].1, "an operator left the PNG as clamped");
+    }
+}
+
+/// Ctrl-C (SIGINT) in the middle of a long render: the finished passes are written, exit
+/// status 130, and `--resume` goes on from there.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_writes_the_image_so_far() {
+    let dir = TestDir::new("ctrl-c");
+    let prefix = dir.out();
+    let args = ["render", "--quiet", "--step", "6", "--width", "32", "--height", "32", "--pass-samples", "4"];
+    let child = Command::new(env!("CARGO_BIN_EXE_trax"))
+        .args(args)
+        .args(["--num-samples", "1000000", "--output-prefix", path_arg(&prefix)])
+        .current_dir(&dir.path)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start trax");
+    // wait for the first saved pass
+    let state = dir.path.join("out.accum");
+    let start = Instant::now();
+    while !state.exists() {
+        assert!(start.elapsed() < Duration::from_secs(120), "no pass finished in two minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("run kill");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("wait for trax");
+    assert_no_panic(&out);
+    assert_eq!(out.status.code(), Some(130), "stderr:\n{}", stderr(&out));
+    assert_mentions(&stderr(&out), &["interrupted"]);
+    assert_mentions(&stdout(&out), &["Stopped after", "--resume"]);
+    assert_eq!(png_size(&dir.path.join("out.png")), (32, 32));
+    assert_exr(&dir.path.join("out.exr"));
+    // resume: the saved samples count toward the total
+    let saved = stdout(&out);
+    let samples: u32 = saved
+        .split("Stopped after ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .expect("the sample count in the message");
+    assert!(samples >= 4 && samples % 4 == 0, "{samples} samples: not whole passes");
+    let total = (samples + 8).to_string();
+    let out = trax(
+        &dir.path,
+        &[&args[..], &["--num-samples", &total, "--output-prefix", path_arg(&prefix), "--resume"]].concat(),
+    );
+    assert_mentions(&stdout(&assert_ok(out)), &[&format!("{total} sample(s) per pixel")]);
+}
+
+#[test]
+fn tonemap_rereads_an_exr_into_the_png_a_render_writes() {
+    let dir = TestDir::new("tonemap-cmd");
+    let flags = ["--step", "6", "--num-samples", "8"];
+    let clamp = dir.path.join("clamp");
+    assert_ok(render_to(&dir, &clamp, &[&flags[..], &["--tonemap", "clamp"]].concat()));
+    let reinhard = dir.path.join("reinhard");
+    assert_ok(render_to(&dir, &reinhard, &[&flags[..], &["--tonemap", "reinhard"]].concat()));
+    let exr = dir.path.join("clamp.exr");
+    let out = trax(&dir.path, &["tonemap", path_arg(&exr), "--output", "after.png", "--before", "before.png"]);
+    assert_mentions(&stdout(&assert_ok(out)), &["Wrote before.png (clamped)", "Wrote after.png (reinhard"]);
+    assert!(read(&dir.path.join("before.png")) == read(&dir.path.join("clamp.png")));
+    assert!(read(&dir.path.join("after.png")) == read(&dir.path.join("reinhard.png")));
+    // bad input: named, nothing written
+    for (args, needle) in [
+        (vec!["tonemap", "missing.exr", "-o", "x.png"], "missing.exr"),
+        (vec!["tonemap", "clamp.png", "-o", "x.png"], "not an OpenEXR image"),
+        (vec!["tonemap", "clamp.exr", "-o", "x.png", "--tonemap", "sepia"], "--tonemap sepia"),
+    ] {
+        let out = trax(&dir.path, &args);
+        assert_no_panic(&out);
+        assert_eq!(out.status.code(), Some(1));
+        assert_mentions(&stderr(&out), &[needle]);
+        assert!(!dir.path.join("x.png").exists());
+    }
+}

@@ -75,20 +75,53 @@ fn image_error(e: image::ImageError) -> std::io::Error {
 
 /// 8-bit sRGB PNG of the framebuffer, clamped.
 pub fn write_png(machine: &Machine, path: &Path) -> std::io::Result<()> {
-    let (w, h) = (machine.width(), machine.height());
-    let fb = machine.framebuffer();
-    let bytes: Vec<u8> = top_first(&fb, w, h).flat_map(|c| c.to_array().map(to_display_byte)).collect();
-    let img = RgbImage::from_raw(w, h, bytes).expect("buffer size matches the image");
-    write_atomically(path, |out| img.write_to(out, ImageFormat::Png).map_err(image_error))
+    write_png_pixels(machine.width(), machine.height(), &machine.framebuffer(), path)
 }
 
 /// Linear float32 OpenEXR of the framebuffer, unclamped.
 pub fn write_exr(machine: &Machine, path: &Path) -> std::io::Result<()> {
-    let (w, h) = (machine.width(), machine.height());
-    let fb = machine.framebuffer();
-    let floats: Vec<f32> = top_first(&fb, w, h).flat_map(|c| c.to_array()).collect();
-    let img = Rgb32FImage::from_raw(w, h, floats).expect("buffer size matches the image");
+    write_exr_pixels(machine.width(), machine.height(), &machine.framebuffer(), path)
+}
+
+/// 8-bit sRGB PNG of `pixels` (bottom row first, as in the framebuffer), each channel clamped
+/// to [0, 1] (NaN as 0) and sRGB-encoded: for values a tone-mapping operator has already
+/// brought to the display's range, or for the plain clamp.
+pub fn write_png_pixels(width: u32, height: u32, pixels: &[Vec3], path: &Path) -> std::io::Result<()> {
+    check_size(width, height, pixels)?;
+    let bytes: Vec<u8> = top_first(pixels, width, height).flat_map(|c| c.to_array().map(to_display_byte)).collect();
+    let img = RgbImage::from_raw(width, height, bytes).expect("buffer size matches the image");
+    write_atomically(path, |out| img.write_to(out, ImageFormat::Png).map_err(image_error))
+}
+
+/// Linear float32 OpenEXR of `pixels` (bottom row first), unclamped.
+pub fn write_exr_pixels(width: u32, height: u32, pixels: &[Vec3], path: &Path) -> std::io::Result<()> {
+    check_size(width, height, pixels)?;
+    let floats: Vec<f32> = top_first(pixels, width, height).flat_map(|c| c.to_array()).collect();
+    let img = Rgb32FImage::from_raw(width, height, floats).expect("buffer size matches the image");
     write_atomically(path, |out| img.write_to(out, ImageFormat::OpenExr).map_err(image_error))
+}
+
+fn check_size(width: u32, height: u32, pixels: &[Vec3]) -> std::io::Result<()> {
+    if pixels.len() as u64 != width as u64 * height as u64 {
+        return Err(std::io::Error::other(format!("{} pixels for a {width}x{height} image", pixels.len())));
+    }
+    Ok(())
+}
+
+/// Reads a linear RGB OpenEXR (as [`write_exr_pixels`] writes it): width, height and the
+/// pixels, bottom row first.
+pub fn read_exr(path: &Path) -> Result<(u32, u32, Vec<Vec3>), String> {
+    let img = image::ImageReader::open(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if img.format() != Some(ImageFormat::OpenExr) {
+        return Err(format!("{}: not an OpenEXR image", path.display()));
+    }
+    let img = img.decode().map_err(|e| format!("{}: {e}", path.display()))?.into_rgb32f();
+    let (w, h) = img.dimensions();
+    let top: Vec<Vec3> = img.pixels().map(|p| Vec3::from_array(p.0)).collect();
+    Ok((w, h, top_first(&top, w, h).collect()))
 }
 
 #[cfg(test)]
