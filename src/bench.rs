@@ -1,7 +1,9 @@
 //! `trax bench`: a fixed workload whose figures later work compares against.
 //!
-//! The Cornell box at 512x512 with a fixed sample count, rendered `--runs` times after one
-//! warm-up run; it prints each run's time and the median's camera samples/s and rays/s.
+//! The Cornell box at 512x512, 64 samples a pixel, paths of at most 8 segments with Russian
+//! roulette from segment 5, rendered `--runs` times by each kernel after a small warm-up run
+//! (64x64); it prints each run's time and the median's camera samples/s and rays/s (shadow
+//! rays counted). Without `--step` it times the two path tracers, steps 05 and 06.
 //! Compare two builds by running both on the same machine in the same session: the figures
 //! are only meaningful as ratios.
 
@@ -14,11 +16,11 @@ use crate::kernels;
 
 #[derive(Args, Debug, Clone)]
 pub struct BenchArgs {
-    /// Kernel to time, by step number or name [default: the most advanced]
+    /// Kernel to time, by step number or name; repeat for several [default: steps 5 and 6]
     #[arg(long, value_name = "N|NAME")]
-    pub step: Option<String>,
+    pub step: Vec<String>,
     /// Samples per pixel
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 64)]
     pub num_samples: u32,
     /// Image width and height
     #[arg(long, default_value_t = 512)]
@@ -26,8 +28,8 @@ pub struct BenchArgs {
     /// Maximum path length (header word 16), for the path-tracing steps
     #[arg(long, default_value_t = 8)]
     pub ray_depth: u32,
-    /// Timed runs (after one warm-up run)
-    #[arg(long, default_value_t = 5)]
+    /// Timed runs of each kernel (after one small warm-up run)
+    #[arg(long, default_value_t = 3)]
     pub runs: usize,
     /// Host threads [default: all cores]
     #[arg(long)]
@@ -58,16 +60,27 @@ impl BenchResult {
     }
 }
 
-pub fn bench(args: &BenchArgs) -> Result<BenchResult, String> {
-    let entry = match &args.step {
-        Some(key) => kernels::find(key)?,
-        None => kernels::default_entry(),
-    };
+/// The kernels `--step` names, or steps 05 and 06.
+pub fn entries(args: &BenchArgs) -> Result<Vec<kernels::Entry>, String> {
+    if args.step.is_empty() {
+        return ["5", "6"].iter().map(|k| kernels::find(k)).collect();
+    }
+    args.step.iter().map(|k| kernels::find(k)).collect()
+}
+
+/// Times every kernel of [`entries`].
+pub fn bench(args: &BenchArgs) -> Result<Vec<BenchResult>, String> {
     if args.runs == 0 {
         return Err("--runs 0: time at least one run".into());
     }
+    args.path.validate()?;
+    let entries = entries(args)?;
     let scene =
         load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() }).map_err(|e| e.to_string())?;
+    entries.iter().map(|e| bench_one(args, e, &scene)).collect()
+}
+
+fn bench_one(args: &BenchArgs, entry: &kernels::Entry, scene: &trax_sim::scene::Scene) -> Result<BenchResult, String> {
     let settings = Settings {
         width: args.size,
         height: args.size,
@@ -75,18 +88,20 @@ pub fn bench(args: &BenchArgs) -> Result<BenchResult, String> {
         ray_depth: args.ray_depth,
         ..Settings::default()
     };
-    args.path.validate()?;
     let kernel = entry.kernel(&args.path);
     let settings = crate::render::with_heap(settings, kernel.as_ref())?;
     let options = RunOptions { seed: 0, threads: args.threads };
+    // warm-up: caches, page faults and the thread pool, on a small image
+    let small = Settings { width: args.size.min(64), height: args.size.min(64), ..settings };
+    let machine =
+        Machine::load(scene, &crate::render::with_heap(small, kernel.as_ref())?).map_err(|e| e.to_string())?;
+    run(&machine, kernel.as_ref(), &options, None).map_err(|e| e.to_string())?;
     let mut times = Vec::new();
     let mut stats = None;
-    for k in 0..=args.runs {
-        let machine = Machine::load(&scene, &settings).map_err(|e| e.to_string())?;
+    for _ in 0..args.runs {
+        let machine = Machine::load(scene, &settings).map_err(|e| e.to_string())?;
         let r = run(&machine, kernel.as_ref(), &options, None).map_err(|e| e.to_string())?;
-        if k > 0 {
-            times.push(r.elapsed);
-        }
+        times.push(r.elapsed);
         if let Some(prev) = &stats
             && prev != &r.stats
         {
@@ -95,6 +110,11 @@ pub fn bench(args: &BenchArgs) -> Result<BenchResult, String> {
         stats = Some(r.stats);
     }
     Ok(BenchResult { kernel: entry.name, times, stats: stats.expect("at least one run") })
+}
+
+/// The figures of every kernel timed.
+pub fn report_all(args: &BenchArgs, results: &[BenchResult]) -> String {
+    results.iter().map(|r| report(args, r)).collect()
 }
 
 pub fn report(args: &BenchArgs, r: &BenchResult) -> String {

@@ -21,7 +21,8 @@ struct Cli {
 enum Command {
     /// Render a scene with a kernel; write PREFIX.png, PREFIX.exr and a statistics report
     Render(Box<render::RenderArgs>),
-    /// Time a fixed workload (Cornell box, 512x512) and print camera samples/s and rays/s
+    /// Time a fixed workload (Cornell box, 512x512, 64 samples a pixel, steps 05 and 06) and
+    /// print camera samples/s and rays/s
     Bench(bench::BenchArgs),
     /// Tone map a linear EXR into a PNG (and, with --before, the same data clamped)
     Tonemap(tonemap_cmd::ToneMapArgs),
@@ -61,7 +62,7 @@ fn main() -> ExitCode {
                 Err(message) => Err(message),
             }
         }
-        Command::Bench(args) => bench::bench(&args).map(|r| print!("{}", bench::report(&args, &r))),
+        Command::Bench(args) => bench::bench(&args).map(|r| print!("{}", bench::report_all(&args, &r))),
         Command::Tonemap(args) => tonemap_cmd::tonemap_exr(&args).map(|op| {
             if let Some(before) = &args.before {
                 println!("Wrote {} (clamped)", before.display());

@@ -692,3 +692,27 @@ fn tonemap_rereads_an_exr_into_the_png_a_render_writes() {
         assert!(!dir.path.join("x.png").exists());
     }
 }
+
+#[test]
+fn bench_times_both_path_tracers_by_default() {
+    let dir = TestDir::new("bench");
+    let out = trax(&dir.path, &["bench", "--size", "16", "--num-samples", "2", "--runs", "2"]);
+    let text = stdout(&assert_ok(out));
+    assert_mentions(
+        &text,
+        &["kernel 'kajiya-path-tracing'", "kernel 'pure-path-tracing'", "camera samples/s", "rays/s"],
+    );
+    let out = trax(
+        &dir.path,
+        &["bench", "--size", "16", "--num-samples", "1", "--runs", "1", "--step", "2", "--step", "eyelight"],
+    );
+    let text = stdout(&assert_ok(out));
+    assert_mentions(&text, &["kernel 'box-filter'", "kernel 'eyelight'"]);
+    assert!(!text.contains("kajiya"));
+    for (args, needle) in [(vec!["bench", "--runs", "0"], "--runs 0"), (vec!["bench", "--step", "nope"], "nope")] {
+        let out = trax(&dir.path, &args);
+        assert_no_panic(&out);
+        assert_eq!(out.status.code(), Some(1));
+        assert_mentions(&stderr(&out), &[needle]);
+    }
+}
