@@ -89,5 +89,10 @@ fn the_glass_sphere_focuses_light_under_it() {
         with_glass.mean / no_glass.mean
     );
     assert!(t > critical, "no brighter with the glass: t = {t}");
-    assert!(with_glass.mean > 1.5 * no_glass.mean, "the caustic is weak: {} against {}", with_glass.mean, no_glass.mean);
+    assert!(
+        with_glass.mean > 1.5 * no_glass.mean,
+        "the caustic is weak: {} against {}",
+        with_glass.mean,
+        no_glass.mean
+    );
 }
