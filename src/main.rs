@@ -67,7 +67,7 @@ fn main() -> ExitCode {
             if let Some(before) = &args.before {
                 println!("Wrote {} (clamped)", before.display());
             }
-            println!("Wrote {} ({})", args.output.display(), render::describe(&op));
+            println!("Wrote {} ({})", args.output.display(), tonemap_cmd::describe(&op));
         }),
         Command::Steps => {
             for e in kernels::all() {

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use step06_pure_path_tracing::tonemap::{self, ToneMap, ToneMapKind};
+use step06_pure_path_tracing::tonemap::ToneMap;
 use trax_sim::layout::{Hardware, LayoutError, Settings, header};
 use trax_sim::output;
 use trax_sim::prelude::*;
@@ -17,6 +17,7 @@ use trax_sim::scene::Scene;
 
 use crate::accumulate::{self, Accumulation};
 use crate::kernels;
+use crate::tonemap_cmd::{ToneMapFlags, describe};
 
 /// Flags of `trax render` (simtrax's names where simtrax has the flag).
 #[derive(Args, Debug, Clone)]
@@ -91,23 +92,13 @@ pub struct RenderArgs {
     /// keep PREFIX.accum for --resume
     #[arg(long, value_name = "N")]
     pub max_passes: Option<u32>,
-    /// How the PNG is tone mapped: clamp, exposure, reinhard or filmic [default: reinhard for
-    /// pure path tracing, clamp for the other kernels]. The EXR is always the linear image
-    #[arg(long, value_name = "OPERATOR")]
-    pub tonemap: Option<String>,
-    /// Exposure (a multiplier) before tone mapping [default: automatic, mapping the image's
-    /// log-average luminance to 0.18]; not used by clamp
-    #[arg(long, value_name = "X")]
-    pub exposure: Option<f32>,
-    /// Reinhard's white point: the exposed luminance that maps to white [default: the image's
-    /// brightest pixel]
-    #[arg(long, value_name = "L")]
-    pub white: Option<f32>,
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
     #[command(flatten)]
     pub path: kernels::PathOptions,
+    #[command(flatten)]
+    pub tone: ToneMapFlags,
 }
 
 impl Default for RenderArgs {
@@ -312,11 +303,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     if args.threads == Some(0) {
         return Err("--threads 0: give at least one host thread (or leave it out for all cores)".into());
     }
-    let tonemap_kind = match &args.tonemap {
-        Some(name) => parse_tonemap(name)?,
-        None => entry.tonemap,
-    };
-    check_tonemap_numbers(args.exposure, args.white)?;
+    let tonemap_kind = args.tone.kind(entry.tonemap)?;
     let kernel = entry.kernel(&args.path);
     // The machine is laid out for a full pass, whatever the total, so that a render and its
     // continuation have the same memory image.
@@ -422,7 +409,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
 
     // One pass: the framebuffer itself, bit for bit; several: their mean.
     let image = if acc.passes == 1 { machine.framebuffer() } else { acc.mean() };
-    let tonemap = tonemap::resolve(tonemap_kind, &image, args.exposure, args.white);
+    let tonemap = args.tone.resolve(tonemap_kind, &image);
     let display = tonemap.apply_image(&image);
     output::write_png_pixels(args.width, args.height, &display, &png)
         .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
@@ -483,29 +470,6 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     })
 }
 
-/// `--tonemap NAME`.
-pub fn parse_tonemap(name: &str) -> Result<ToneMapKind, String> {
-    ToneMapKind::parse(name).ok_or_else(|| {
-        let names: Vec<&str> = ToneMapKind::ALL.iter().map(|k| k.name()).collect();
-        format!("--tonemap {name}: no such operator; choose one of {}", names.join(", "))
-    })
-}
-
-/// Checks --exposure and --white before anything is rendered.
-pub fn check_tonemap_numbers(exposure: Option<f32>, white: Option<f32>) -> Result<(), String> {
-    if let Some(x) = exposure
-        && !(x.is_finite() && x > 0.0)
-    {
-        return Err(format!("--exposure {x}: give a positive number"));
-    }
-    if let Some(w) = white
-        && !(w.is_finite() && w > 0.0)
-    {
-        return Err(format!("--white {w}: give a positive number"));
-    }
-    Ok(())
-}
-
 /// The banner and report printed after a render.
 pub fn summary(r: &Rendered) -> String {
     let s = r.machine.settings();
@@ -553,14 +517,4 @@ pub fn summary(r: &Rendered) -> String {
         );
     }
     text
-}
-
-/// An operator with its numbers, for the report.
-pub fn describe(t: &ToneMap) -> String {
-    match *t {
-        ToneMap::Clamp => "clamp (values above 1 are white)".into(),
-        ToneMap::Exposure { exposure } => format!("exposure {exposure:.4}"),
-        ToneMap::Reinhard { exposure, white } => format!("reinhard, exposure {exposure:.4}, white {white:.4}"),
-        ToneMap::Filmic { exposure } => format!("filmic, exposure {exposure:.4}"),
-    }
 }
