@@ -640,7 +640,8 @@ fn ctrl_c_writes_the_image_so_far() {
         assert!(start.elapsed() < Duration::from_secs(120), "no pass finished in two minutes");
         std::thread::sleep(Duration::from_millis(20));
     }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("run kill");
+    // the shell's own `kill`, there even where no kill program is installed
+    let kill = Command::new("sh").args(["-c", &format!("kill -INT {}", child.id())]).status().expect("run sh");
     assert!(kill.success());
     let out = child.wait_with_output().expect("wait for trax");
     assert_no_panic(&out);
