@@ -50,6 +50,9 @@ pub enum KernelFault {
     },
 }
 
+/// Regions [`ThreadContext::region_of`] keeps.
+const RECENT_REGIONS: usize = 4;
+
 /// The state of one simulated thread while it shades one pixel.
 pub struct ThreadContext<'m> {
     machine: &'m Machine,
@@ -59,9 +62,10 @@ pub struct ThreadContext<'m> {
     pub(crate) stats: Stats,
     pub(crate) fault: Option<KernelFault>,
     pub(crate) output: String,
-    /// The region of the last access: kernels read records word by word, so most accesses
-    /// fall in the same region as the one before and need no lookup.
-    last_region: Region,
+    /// The regions of the last accesses outside the header, the latest first: kernels read
+    /// records word by word, and go back and forth between a few regions (a light, its emitter
+    /// list, the triangles), so most accesses need no lookup.
+    recent_regions: [Region; RECENT_REGIONS],
 }
 
 impl<'m> ThreadContext<'m> {
@@ -75,7 +79,7 @@ impl<'m> ThreadContext<'m> {
             stats: Stats::default(),
             fault: None,
             output: String::new(),
-            last_region: Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS },
+            recent_regions: [Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS }; RECENT_REGIONS],
         }
     }
 
@@ -108,13 +112,37 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
-    /// The region of `addr` (inside memory), through the one-entry cache.
+    /// The region of `addr` (inside memory): the header (always words 0-41), or through the
+    /// cache of recent regions. Kernels mostly alternate between a header word (a region's
+    /// address) and that region's words, so the header takes no entry.
     #[inline]
     fn region_of(&mut self, addr: u32) -> RegionKind {
-        if !self.last_region.contains(addr) {
-            self.last_region = self.machine.regions().region_at(addr);
+        if addr < layout::HEADER_WORDS {
+            return RegionKind::Header;
         }
-        self.last_region.kind
+        if self.recent_regions[0].contains(addr) {
+            return self.recent_regions[0].kind;
+        }
+        self.region_of_slow(addr)
+    }
+
+    /// [`ThreadContext::region_of`] past the latest region: the others, then a lookup; the
+    /// region found becomes the latest.
+    #[inline(never)]
+    fn region_of_slow(&mut self, addr: u32) -> RegionKind {
+        let recent = &mut self.recent_regions;
+        let mut latest = match recent[1..].iter().position(|r| r.contains(addr)) {
+            Some(k) => recent[k + 1],
+            None => self.machine.regions().region_at(addr),
+        };
+        // move the others down one, up to the found one's place or the last
+        for r in recent.iter_mut() {
+            std::mem::swap(r, &mut latest);
+            if latest.contains(addr) {
+                break;
+            }
+        }
+        recent[0].kind
     }
 
     #[inline]
@@ -185,7 +213,7 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     fn vec3_in(&mut self, base: i32, offset: i32, hint: RegionKind) -> Vec3 {
         let w = self.load_record::<3>(base as i64 + offset as i64, hint).unwrap_or([0; 3]);
-        Vec3::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
+        vec3(&w)
     }
 
     // ---- TRaX intrinsics -------------------------------------------------------------------
@@ -271,73 +299,115 @@ impl<'m> ThreadContext<'m> {
     // ---- Scene views -----------------------------------------------------------------------
 
     /// Image width (`loadi(0, 1)`).
+    #[inline]
     pub fn width(&mut self) -> i32 {
         self.loadi(0, header::XRES)
     }
 
     /// Image height (`loadi(0, 4)`).
+    #[inline]
     pub fn height(&mut self) -> i32 {
         self.loadi(0, header::YRES)
     }
 
     /// Samples per pixel (`loadi(0, 17)`, `--num-samples`).
+    #[inline]
     pub fn num_samples(&mut self) -> i32 {
         self.loadi(0, header::NUM_SAMPLES)
     }
 
     /// Maximum ray depth (`loadi(0, 16)`, `--ray-depth`).
+    #[inline]
     pub fn ray_depth(&mut self) -> i32 {
         self.loadi(0, header::RAY_DEPTH)
     }
 
     /// Self-intersection epsilon (`loadf(0, 18)`, `--epsilon`).
+    #[inline]
     pub fn epsilon(&mut self) -> f32 {
         self.loadf(0, header::EPSILON)
     }
 
-    /// Reads three consecutive floats (three `loadf`s).
+    /// Reads three consecutive floats, counted as three `loadf`s.
+    #[inline]
     pub fn load_vec3(&mut self, base: i32, offset: i32) -> Vec3 {
-        Vec3::new(self.loadf(base, offset), self.loadf(base, offset + 1), self.loadf(base, offset + 2))
+        let addr = base as i64 + offset as i64;
+        match u32::try_from(addr) {
+            // the three words count in the region of the first, if it holds them all
+            Ok(first) => {
+                let hint = self.region_of(first);
+                self.vec3_in(base, offset, hint)
+            }
+            _ => Vec3::new(self.loadf(base, offset), self.loadf(base, offset + 1), self.loadf(base, offset + 2)),
+        }
     }
 
     /// Background colour (word 11; TRaX hard-codes white).
+    #[inline]
     pub fn background(&mut self) -> Vec3 {
         let bg = self.loadi(0, header::START_BG);
         self.vec3_in(bg, 0, RegionKind::Background)
     }
 
     /// The camera block (word 10).
+    #[inline]
     pub fn camera(&mut self) -> CameraView<'_, 'm> {
         let base = self.loadi(0, header::START_CAMERA);
         CameraView { ctx: self, base }
     }
 
     /// The BVH (word 8) with its triangles.
+    #[inline]
     pub fn bvh(&mut self) -> BvhView<'_, 'm> {
         BvhView { ctx: self }
     }
 
     /// The framebuffer (word 7).
+    #[inline]
     pub fn image(&mut self) -> ImageView<'_, 'm> {
         ImageView { ctx: self }
     }
 
     /// Material `id`: its 25 TRaX words and its emission.
+    #[inline]
     pub fn material(&mut self, id: u32) -> Material {
-        let base = self.loadi(0, header::START_MATLS) + (layout::MATERIAL_WORDS as i32) * id as i32;
+        let base = self.material_base(id);
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
+        // words 0-9: illum, ka, kd, ks
+        let w = self.load_record::<10>(base as i64, RegionKind::Materials).unwrap_or([0; 10]);
         Material {
-            illum: self.loadi(base, 0),
-            ka: self.vec3_in(base, 1, RegionKind::Materials),
-            kd: self.vec3_in(base, 4, RegionKind::Materials),
-            ks: self.vec3_in(base, 7, RegionKind::Materials),
+            illum: w[0] as i32,
+            ka: vec3(&w[1..4]),
+            kd: vec3(&w[4..7]),
+            ks: vec3(&w[7..10]),
             ni: self.loadf(base, 16),
             emission: self.vec3_in(emission, 0, RegionKind::Emission),
         }
     }
 
+    /// Material `id`'s diffuse colour alone (its words 4-6): [`Material::kd`] in 4 loads rather than 16.
+    #[inline]
+    pub fn material_kd(&mut self, id: u32) -> Vec3 {
+        let base = self.material_base(id);
+        self.vec3_in(base, 4, RegionKind::Materials)
+    }
+
+    /// Material `id`'s emission alone: [`Material::emission`] in 4 loads rather than 16.
+    #[inline]
+    pub fn material_emission(&mut self, id: u32) -> Vec3 {
+        let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
+        self.vec3_in(emission, 0, RegionKind::Emission)
+    }
+
+    /// The address of material `id`'s 25 words (a header load).
+    #[inline]
+    fn material_base(&mut self, id: u32) -> i32 {
+        self.loadi(0, header::START_MATLS) + (layout::MATERIAL_WORDS as i32) * id as i32
+    }
+
     /// The point light: position (3 words at word 12's address) and, our extension, intensity
     /// in the next 3 words.
+    #[inline]
     pub fn light(&mut self) -> Light {
         let base = self.loadi(0, header::START_LIGHT);
         Light {
@@ -349,6 +419,7 @@ impl<'m> ThreadContext<'m> {
     /// The emitter list (ours): its address and the number of emissive triangles, from words
     /// 6 and 7 of the light region. Entry `k` is 2 words at `address + 2k`: the triangle's
     /// address, and the total area of emitters `0..=k`.
+    #[inline]
     pub fn emitters(&mut self) -> (i32, i32) {
         let base = self.loadi(0, header::START_LIGHT);
         (self.loadi(base, 6), self.loadi(base, 7))
@@ -390,6 +461,7 @@ pub struct CameraView<'c, 'm> {
 impl CameraView<'_, '_> {
     /// The pinhole ray through image-plane point (x, y), each in [-1, 1] (x to the right,
     /// y up): `origin = eye`, `dir = norm(gaze + U·x + V·y)`.
+    #[inline]
     pub fn make_ray(self, x: f32, y: f32) -> Ray {
         let ctx = self.ctx;
         ctx.stats.samples += 1;
@@ -401,6 +473,7 @@ impl CameraView<'_, '_> {
     }
 
     /// The camera's eye point.
+    #[inline]
     pub fn eye(self) -> Vec3 {
         self.ctx.vec3_in(self.base, camera::EYE, RegionKind::Camera)
     }
@@ -413,11 +486,13 @@ pub struct BvhView<'c, 'm> {
 
 impl BvhView<'_, '_> {
     /// The closest hit along `ray` in `(ray.t_min, ray.t_max)`.
+    #[inline]
     pub fn intersect(self, ray: &Ray) -> Option<Hit> {
         bvh::intersect(self.ctx, ray)
     }
 
     /// Whether anything lies along `ray` in `(ray.t_min, ray.t_max)`.
+    #[inline]
     pub fn occluded(self, ray: &Ray) -> bool {
         bvh::occluded(self.ctx, ray)
     }
@@ -430,6 +505,7 @@ pub struct ImageView<'c, 'm> {
 
 impl ImageView<'_, '_> {
     /// Writes pixel (i, j)'s colour, unclamped (the PNG writer clamps; the EXR keeps it).
+    #[inline]
     pub fn set(self, i: u32, j: u32, color: Vec3) {
         let ctx = self.ctx;
         let fb = ctx.loadi(0, header::START_FB);
@@ -439,6 +515,11 @@ impl ImageView<'_, '_> {
         ctx.storef(color.y, at, 1);
         ctx.storef(color.z, at, 2);
     }
+}
+
+#[inline]
+fn vec3(w: &[u32]) -> Vec3 {
+    Vec3::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
 }
 
 /// `trax_printf!(ctx, "x = {}", x)`: TRaX's `printf`, captured by the runner.

@@ -289,7 +289,7 @@ pub fn area_light_estimate(ctx: &mut ThreadContext, p: Vec3, n: Vec3) -> Vec3 {
     let tri = ctx.loadi(list, 2 * k);
     let (p0, p1, p2) = (ctx.load_vec3(tri, 0), ctx.load_vec3(tri, 3), ctx.load_vec3(tri, 6));
     let material = ctx.loadi(tri, 10) as u32;
-    let ke = ctx.material(material).emission;
+    let ke = ctx.material_emission(material);
     let (u1, u2) = (ctx.trax_rand(), ctx.trax_rand());
     let (b1, b2) = sample_triangle(u1, u2);
     let y = p0 + b1 * (p1 - p0) + b2 * (p2 - p0);
@@ -326,7 +326,7 @@ pub fn direct_light_one(ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
         LightChoice::Nothing => Vec3::ZERO,
         LightChoice::Point { probability } => direct_light(ctx, ray, hit) / probability,
         LightChoice::Area { probability } => {
-            let kd = ctx.material(hit.material).kd;
+            let kd = ctx.material_kd(hit.material);
             let n = facing_normal(hit, ray);
             let p = offset_point(ctx, ray, hit.t, n);
             kd * FRAC_1_PI * area_light_estimate(ctx, p, n) / probability
@@ -413,18 +413,18 @@ pub fn radiance(ctx: &mut ThreadContext, ray: &Ray, settings: &KajiyaSettings) -
     let Some(hit) = ctx.bvh().intersect(ray) else {
         return ctx.background();
     };
-    let material = ctx.material(hit.material);
+    let (emission, kd) = (ctx.material_emission(hit.material), ctx.material_kd(hit.material));
     // segment 1 ends on an emitter: a path of one segment
-    let mut result = emitted(material.emission, hit.normal, ray.dir);
+    let mut result = emitted(emission, hit.normal, ray.dir);
     // the direct light adds segment 2; a black surface (the light itself) reflects none
-    if max_depth < 2 || material.kd.max_element() <= 0.0 {
+    if max_depth < 2 || kd.max_element() <= 0.0 {
         return result;
     }
     result += direct_light_one(ctx, ray, &hit);
     let paths = settings.gi_rays.max(1);
     let mut indirect = Vec3::ZERO;
     for _ in 0..paths {
-        indirect += continue_path(ctx, ray, &hit, material.kd, 1, max_depth, settings);
+        indirect += continue_path(ctx, ray, &hit, kd, 1, max_depth, settings);
     }
     result + indirect / paths as f32
     // END SOLUTION
@@ -467,7 +467,7 @@ pub fn continue_path(
             break;
         };
         hit = next;
-        let kd = ctx.material(hit.material).kd;
+        let kd = ctx.material_kd(hit.material);
         if kd.max_element() > 0.0 {
             result += attenuation * direct_light_one(ctx, &ray, &hit);
         }
