@@ -11,12 +11,16 @@
 //! [`MAX_LEAF_TRIANGLES`] triangles a leaf, serial (the crate's `parallel` feature is off), so the same triangles
 //! always give the same layout.
 //!
-//! **Traversal** ([`intersect`], [`occluded`]) reads every node and triangle through the
-//! thread context's loads, so each access is counted, as a TRaX kernel's would be.
+//! **Traversal** ([`intersect`], [`occluded`]) reads every node and triangle from global memory,
+//! each word counted as a load of its region, as a TRaX kernel's would be. It reads a node's
+//! two children as one 16-word pair, tests both boxes at once (SIMD, one lane per plane) and
+//! visits the nearer first; a pushed child whose entry distance lies beyond the closest hit found
+//! by the time it is popped is skipped without being read again.
 
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A};
+use glam::{Vec3, Vec3A, Vec4, Vec4Swizzles};
 use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Triangle};
 
 use crate::context::ThreadContext;
@@ -178,20 +182,36 @@ pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3, t_max: f32) -
 struct SlabRay {
     origin: Vec3A,
     inv_dir: Vec3A,
+    /// Per axis, for the test of a node pair: the origin and `1 / dir` in every lane, and what
+    /// a lane's `0 * inf` stands for (see [`SlabRay::enter_pair`]).
+    axes: [(Vec4, Vec4, Vec4); 3],
+    t_min: Vec4,
 }
 
 /// 1 + 2·gamma(3) for f32 (PBRT's bound on the rounding of the slab test).
 const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
+/// The lanes of a node pair's planes along one axis: first box min, max, second box min, max.
+const LOW_HIGH: Vec4 = Vec4::new(-1.0, 1.0, -1.0, 1.0);
+
 impl SlabRay {
     fn new(ray: &Ray) -> Self {
-        SlabRay { origin: Vec3A::from(ray.origin), inv_dir: Vec3A::from(ray.dir).recip() }
+        let inv_dir = Vec3A::from(ray.dir).recip();
+        let axis = |o: f32, inv: f32| (Vec4::splat(o), Vec4::splat(inv), Vec4::splat(inv) * LOW_HIGH);
+        SlabRay {
+            origin: Vec3A::from(ray.origin),
+            inv_dir,
+            axes: [axis(ray.origin.x, inv_dir.x), axis(ray.origin.y, inv_dir.y), axis(ray.origin.z, inv_dir.z)],
+            t_min: Vec4::splat(ray.t_min),
+        }
     }
 
-    /// Whether the ray meets the box within `[t_min, t_max]`, conservatively: the box is grown
-    /// by a relative 2^-16 of its coordinates so a triangle test can never hit outside it.
-    #[inline]
-    fn hits(&self, min: Vec3A, max: Vec3A, t_min: f32, t_max: f32) -> bool {
+    /// Where the ray enters the box of the node `w` (its 8 words), if it meets the box within
+    /// `[t_min, t_max]`, conservatively: the box is grown by a relative 2^-16 of its
+    /// coordinates so a triangle test can never hit outside it.
+    #[inline(always)]
+    fn enter(&self, w: &[AtomicU32], t_min: f32, t_max: f32) -> Option<f32> {
+        let (min, max) = (Vec3A::from(vec3_at(w, 0)), Vec3A::from(vec3_at(w, 3)));
         let pad = min.abs().max(max.abs()) * (1.0 / 65536.0);
         let t0 = (min - pad - self.origin) * self.inv_dir;
         let t1 = (max + pad - self.origin) * self.inv_dir;
@@ -201,67 +221,263 @@ impl SlabRay {
         let t1 = Vec3A::select(t1.is_nan_mask(), Vec3A::INFINITY, t1);
         let near = t0.min(t1).max_element();
         let far = t0.max(t1).min_element() * SLAB_SLACK;
-        near <= far && far >= t_min && near <= t_max
+        (near <= far && far >= t_min && near <= t_max).then_some(near)
+    }
+
+    /// [`SlabRay::enter`] for both nodes of the pair `w` (16 words) at once, one SIMD lane per
+    /// plane: bit 0 of the mask for the first node, bit 2 for the second, and where the ray
+    /// enters them in lanes 0 and 2.
+    #[inline(always)]
+    fn enter_pair(&self, w: &[AtomicU32], t_max: f32) -> (u32, Vec4) {
+        let axis = |k: usize| {
+            let (o, inv, zero_dir) = self.axes[k];
+            let p = Vec4::new(f32_at(w, k), f32_at(w, k + 3), f32_at(w, k + 8), f32_at(w, k + 11));
+            let m = p.abs();
+            let pad = m.max(m.yxwz()) * (1.0 / 65536.0);
+            let t = (p + pad * LOW_HIGH - o) * inv;
+            // 0 * inf: the origin lies on a plane of an axis the ray does not move along; it is
+            // inside that slab for every t, so the lane gets the infinity that leaves the other
+            // plane's distance to decide: -inf for a near plane, +inf for a far one.
+            let t = Vec4::select(t.is_nan_mask(), zero_dir, t);
+            let swapped = t.yxwz();
+            (t.min(swapped), t.max(swapped))
+        };
+        let ((near_x, far_x), (near_y, far_y), (near_z, far_z)) = (axis(0), axis(1), axis(2));
+        let near = near_x.max(near_y).max(near_z);
+        let far = far_x.min(far_y).min(far_z) * SLAB_SLACK;
+        let hit = near.cmple(far) & far.cmpge(self.t_min) & near.cmple(Vec4::splat(t_max));
+        (hit.bitmask() & 0b0101, near)
     }
 }
 
-#[inline]
-fn vec3(w: &[u32]) -> Vec3 {
-    Vec3::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
+/// Word 6 of an interior node.
+const INTERIOR: u32 = -1i32 as u32;
+
+#[inline(always)]
+fn word(w: &[AtomicU32], k: usize) -> u32 {
+    w[k].load(Ordering::Relaxed)
 }
 
-#[inline]
-fn vec3a(w: &[u32]) -> Vec3A {
-    Vec3A::new(f32::from_bits(w[0]), f32::from_bits(w[1]), f32::from_bits(w[2]))
+#[inline(always)]
+fn f32_at(w: &[AtomicU32], k: usize) -> f32 {
+    f32::from_bits(word(w, k))
 }
 
-/// Walks the tree; `on_triangle` gets each triangle of each reached leaf and the current
-/// `t_max`, returns the new `t_max` and whether to stop.
-#[inline]
+#[inline(always)]
+fn vec3_at(w: &[AtomicU32], k: usize) -> Vec3 {
+    Vec3::new(f32::from_bits(word(w, k)), f32::from_bits(word(w, k + 1)), f32::from_bits(word(w, k + 2)))
+}
+
+/// Counted reads of the nodes and triangles for one traversal. A record that lies inside its
+/// region (the usual case) is read straight from the region's words and counted in bulk, as
+/// that many loads of the region, when the traversal ends; any other record goes through
+/// [`ThreadContext::load_record`], which counts it word by word or records the fault.
+struct Records<'m> {
+    nodes: &'m [AtomicU32],
+    nodes_start: i64,
+    triangles: &'m [AtomicU32],
+    triangles_start: i64,
+    /// Words read from `nodes` and `triangles` so far, not yet counted.
+    node_words: u64,
+    triangle_words: u64,
+    /// A record read the slow way.
+    spare: [AtomicU32; 2 * NODE_WORDS],
+}
+
+impl<'m> Records<'m> {
+    fn new(ctx: &ThreadContext<'m>) -> Self {
+        let (memory, regions) = (ctx.machine().memory(), ctx.machine().regions());
+        let region = |kind| regions.get(kind).unwrap_or(crate::memory::Region { kind, start: 0, end: 0 });
+        let (nodes, triangles) = (region(RegionKind::BvhNodes), region(RegionKind::Triangles));
+        Records {
+            nodes: memory.region_words(nodes),
+            nodes_start: nodes.start as i64,
+            triangles: memory.region_words(triangles),
+            triangles_start: triangles.start as i64,
+            node_words: 0,
+            triangle_words: 0,
+            spare: Default::default(),
+        }
+    }
+
+    /// The `N` words at `addr`, expected in `words` (which starts at address `start`).
+    #[inline(always)]
+    fn read<'r, const N: usize>(
+        ctx: &mut ThreadContext<'_>,
+        words: &'r [AtomicU32],
+        start: i64,
+        counted: &mut u64,
+        spare: &'r mut [AtomicU32; 2 * NODE_WORDS],
+        addr: i64,
+        kind: RegionKind,
+    ) -> Option<&'r [AtomicU32]> {
+        let at = addr.wrapping_sub(start) as u64 as usize;
+        match words.get(at..at.wrapping_add(N)) {
+            Some(w) => {
+                *counted += N as u64;
+                Some(w)
+            }
+            _ => {
+                let w = ctx.load_record::<N>(addr, kind)?;
+                for (s, v) in spare.iter_mut().zip(w) {
+                    *s.get_mut() = v;
+                }
+                Some(&spare[..N])
+            }
+        }
+    }
+
+    /// The node pair (16 words) at `addr`.
+    #[inline(always)]
+    fn pair(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
+        Self::read::<{ 2 * NODE_WORDS }>(
+            ctx,
+            self.nodes,
+            self.nodes_start,
+            &mut self.node_words,
+            &mut self.spare,
+            addr,
+            RegionKind::BvhNodes,
+        )
+    }
+
+    /// The node (8 words) at `addr`.
+    #[inline(always)]
+    fn node(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
+        Self::read::<NODE_WORDS>(
+            ctx,
+            self.nodes,
+            self.nodes_start,
+            &mut self.node_words,
+            &mut self.spare,
+            addr,
+            RegionKind::BvhNodes,
+        )
+    }
+
+    /// The triangle (11 words) at `addr`.
+    #[inline(always)]
+    fn triangle(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
+        Self::read::<TRIANGLE_WORDS>(
+            ctx,
+            self.triangles,
+            self.triangles_start,
+            &mut self.triangle_words,
+            &mut self.spare,
+            addr,
+            RegionKind::Triangles,
+        )
+    }
+
+    /// Adds the words read to the thread's load counts.
+    fn count(&self, ctx: &mut ThreadContext<'_>) {
+        ctx.stats.loads.0[RegionKind::BvhNodes.index()] += self.node_words;
+        ctx.stats.loads.0[RegionKind::Triangles.index()] += self.triangle_words;
+    }
+}
+
+/// Walks the tree nearest child first; `on_triangle` gets each triangle (its address and words)
+/// of each reached leaf and the current `t_max`, returns the new `t_max` and whether to stop.
+///
+/// The children of a node are read together (the two 8-word nodes of a pair are adjacent) and
+/// both boxes are tested before descending. The children the ray meets are pushed with their
+/// entry distances, the nearer on top; a popped node whose entry lies beyond the closest hit
+/// found by then is skipped, and a popped leaf has its triangles tested.
+#[inline(always)]
 fn traverse(
     ctx: &mut ThreadContext<'_>,
     ray: &Ray,
-    mut on_triangle: impl FnMut(&Ray, u32, &[u32; TRIANGLE_WORDS], f32) -> (f32, bool),
+    on_triangle: impl FnMut(&Ray, u32, &[AtomicU32], f32) -> (f32, bool),
 ) {
     ctx.stats.rays.add(ray.kind);
+    let mut records = Records::new(ctx);
+    let mut visited = 0u64;
+    let mut tests = 0u64;
+    walk(ctx, ray, &mut records, &mut visited, &mut tests, on_triangle);
+    records.count(ctx);
+    ctx.stats.bvh_nodes_visited += visited;
+    ctx.stats.triangle_tests += tests;
+}
+
+#[inline(always)]
+fn walk(
+    ctx: &mut ThreadContext<'_>,
+    ray: &Ray,
+    records: &mut Records<'_>,
+    visited: &mut u64,
+    tests: &mut u64,
+    mut on_triangle: impl FnMut(&Ray, u32, &[AtomicU32], f32) -> (f32, bool),
+) {
     let slab = SlabRay::new(ray);
     let start = ctx.loadi(0, 8) as i64;
     let mut t_max = ray.t_max;
-    let mut stack = [0u32; MAX_DEPTH + 1];
-    let mut top = 1usize; // stack[0] = root index 0
+    // A leaf's triangles; false to stop the walk (a fault, or `on_triangle` said so).
+    let mut leaf = |ctx: &mut ThreadContext<'_>, records: &mut Records<'_>, count: u32, first: u32, t_max: &mut f32| {
+        for k in 0..count as i64 {
+            let addr = first as i64 + TRIANGLE_WORDS as i64 * k;
+            let Some(tri) = records.triangle(ctx, addr) else {
+                return false;
+            };
+            *tests += 1;
+            let (t, stop) = on_triangle(ray, addr as u32, tri, *t_max);
+            *t_max = t;
+            if stop {
+                return false;
+            }
+        }
+        true
+    };
+
+    let Some(root) = records.node(ctx, start) else {
+        return;
+    };
+    *visited += 1;
+    if slab.enter(root, ray.t_min, t_max).is_none() {
+        return;
+    }
+    // Nodes still to visit: words 6 and 7, and where the ray enters the node's box; the nearest
+    // on top.
+    let mut stack = [(0u32, 0u32, 0f32); MAX_DEPTH + 2];
+    stack[0] = (word(root, 6), word(root, 7), f32::NEG_INFINITY);
+    let mut top = 1usize;
     while top > 0 {
         top -= 1;
-        let index = stack[top];
-        let Some(node) = ctx.load_record::<NODE_WORDS>(start + NODE_WORDS as i64 * index as i64, RegionKind::BvhNodes)
-        else {
-            return;
-        };
-        ctx.stats.bvh_nodes_visited += 1;
-        if !slab.hits(vec3a(&node[0..3]), vec3a(&node[3..6]), ray.t_min, t_max) {
+        let (count, first, near) = stack[top];
+        if near > t_max {
             continue;
         }
-        if node[6] as i32 == -1 {
-            if top + 2 > stack.len() {
-                ctx.fail_traversal(index);
+        if count != INTERIOR {
+            if !leaf(ctx, records, count, first, &mut t_max) {
                 return;
             }
-            stack[top] = node[7] + 1;
-            stack[top + 1] = node[7];
-            top += 2;
-        } else {
-            for k in 0..node[6] as i64 {
-                let addr = node[7] as i64 + TRIANGLE_WORDS as i64 * k;
-                let Some(tri) = ctx.load_record::<TRIANGLE_WORDS>(addr, RegionKind::Triangles) else {
-                    return;
-                };
-                ctx.stats.triangle_tests += 1;
-                let (t, stop) = on_triangle(ray, addr as u32, &tri, t_max);
-                t_max = t;
-                if stop {
-                    return;
-                }
+            continue;
+        }
+        let Some(w) = records.pair(ctx, start + NODE_WORDS as i64 * first as i64) else {
+            return;
+        };
+        *visited += 2;
+        let (hits, near) = slab.enter_pair(w, t_max);
+        if hits == 0 {
+            continue;
+        }
+        if top + 2 > stack.len() {
+            ctx.fail_traversal(first);
+            return;
+        }
+        let a = (word(w, 6), word(w, 7), near.x);
+        let b = (word(w, 14), word(w, 15), near.z);
+        match hits {
+            1 => stack[top] = a,
+            4 => stack[top] = b,
+            // both: the farther child below the nearer one
+            _ => {
+                let (far, near) = if near.z < near.x { (a, b) } else { (b, a) };
+                stack[top] = far;
+                top += 1;
+                stack[top] = near;
             }
         }
+        top += 1;
     }
 }
 
@@ -270,15 +486,15 @@ fn traverse(
 pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     traverse(ctx, ray, |ray, addr, tri, t_max| {
-        let (p0, p1, p2) = (vec3(&tri[0..3]), vec3(&tri[3..6]), vec3(&tri[6..9]));
+        let (p0, p1, p2) = (vec3_at(tri, 0), vec3_at(tri, 3), vec3_at(tri, 6));
         // Accept t == t_max too, so that the tie rule below can see equal hits.
         let limit = if best.is_some() { t_max.next_up() } else { t_max };
         if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, limit) {
             let candidate = Hit {
                 t,
-                triangle: tri[9],
+                triangle: word(tri, 9),
                 triangle_address: addr,
-                material: tri[10],
+                material: word(tri, 10),
                 normal: (p1 - p0).cross(p2 - p0).normalize_or_zero(),
                 b1,
                 b2,
@@ -297,7 +513,7 @@ pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
 pub fn occluded(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
     let mut blocked = false;
     traverse(ctx, ray, |ray, _, tri, t_max| {
-        blocked = intersect_triangle(ray, vec3(&tri[0..3]), vec3(&tri[3..6]), vec3(&tri[6..9]), t_max).is_some();
+        blocked = intersect_triangle(ray, vec3_at(tri, 0), vec3_at(tri, 3), vec3_at(tri, 6), t_max).is_some();
         (t_max, blocked)
     });
     blocked

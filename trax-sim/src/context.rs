@@ -83,6 +83,10 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
+    pub(crate) fn machine(&self) -> &'m Machine {
+        self.machine
+    }
+
     /// The pixel this thread is shading.
     pub fn pixel(&self) -> Pixel {
         self.pixel

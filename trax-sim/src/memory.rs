@@ -244,6 +244,13 @@ impl Memory {
         Some(std::array::from_fn(|k| slice[k].load(Ordering::Relaxed)))
     }
 
+    /// The words of `region` (empty if it does not lie inside memory), for readers that check
+    /// a record against the region once and then read its words directly.
+    #[inline]
+    pub(crate) fn region_words(&self, region: Region) -> &[AtomicU32] {
+        self.words.get(region.start as usize..region.end as usize).unwrap_or(&[])
+    }
+
     /// Host-side copy of a range of words (for output and tests; not counted).
     pub fn snapshot(&self, start: usize, len: usize) -> Vec<u32> {
         self.words[start..start + len].iter().map(|w| w.load(Ordering::Relaxed)).collect()
