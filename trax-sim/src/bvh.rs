@@ -393,7 +393,13 @@ fn traverse(
     let mut records = Records::new(ctx);
     let mut visited = 0u64;
     let mut tests = 0u64;
-    walk(ctx, ray, &mut records, &mut visited, &mut tests, on_triangle);
+    // The thread's stack, allocated once for all its rays rather than cleared for each.
+    let mut stack = std::mem::take(&mut ctx.traversal_stack);
+    if stack.is_empty() {
+        stack = vec![(0, 0, 0.0); MAX_DEPTH + 2].into_boxed_slice();
+    }
+    walk(ctx, ray, &mut records, &mut stack, &mut visited, &mut tests, on_triangle);
+    ctx.traversal_stack = stack;
     records.count(ctx);
     ctx.stats.bvh_nodes_visited += visited;
     ctx.stats.triangle_tests += tests;
@@ -404,6 +410,7 @@ fn walk(
     ctx: &mut ThreadContext<'_>,
     ray: &Ray,
     records: &mut Records<'_>,
+    stack: &mut [(u32, u32, f32)],
     visited: &mut u64,
     tests: &mut u64,
     mut on_triangle: impl FnMut(&Ray, u32, &[AtomicU32], f32) -> (f32, bool),
@@ -437,7 +444,6 @@ fn walk(
     }
     // Nodes still to visit: words 6 and 7, and where the ray enters the node's box; the nearest
     // on top.
-    let mut stack = [(0u32, 0u32, 0f32); MAX_DEPTH + 2];
     stack[0] = (word(root, 6), word(root, 7), f32::NEG_INFINITY);
     let mut top = 1usize;
     while top > 0 {

@@ -62,6 +62,8 @@ pub struct ThreadContext<'m> {
     pub(crate) stats: Stats,
     pub(crate) fault: Option<KernelFault>,
     pub(crate) output: String,
+    /// The BVH traversal's stack: nodes still to visit, with where the ray enters them.
+    pub(crate) traversal_stack: Box<[(u32, u32, f32)]>,
     /// The regions of the last accesses outside the header, the latest first: kernels read
     /// records word by word, and go back and forth between a few regions (a light, its emitter
     /// list, the triangles), so most accesses need no lookup.
@@ -79,6 +81,7 @@ impl<'m> ThreadContext<'m> {
             stats: Stats::default(),
             fault: None,
             output: String::new(),
+            traversal_stack: Box::default(),
             recent_regions: [Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS }; RECENT_REGIONS],
         }
     }
