@@ -484,29 +484,34 @@ fn walk(
 /// The closest hit along `ray`, or `None`. Ties in `t` go to the lower triangle index, so the
 /// answer does not depend on the order in which leaves are visited.
 pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
-    let mut best: Option<Hit> = None;
+    // The closest hit so far, with its triangle's two edges: the normal is worked out once, for
+    // the hit that wins, rather than for every candidate.
+    let mut best: Option<(Hit, Vec3, Vec3)> = None;
     traverse(ctx, ray, |ray, addr, tri, t_max| {
         let (p0, p1, p2) = (vec3_at(tri, 0), vec3_at(tri, 3), vec3_at(tri, 6));
         // Accept t == t_max too, so that the tie rule below can see equal hits.
         let limit = if best.is_some() { t_max.next_up() } else { t_max };
         if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, limit) {
-            let candidate = Hit {
-                t,
-                triangle: word(tri, 9),
-                triangle_address: addr,
-                material: word(tri, 10),
-                normal: (p1 - p0).cross(p2 - p0).normalize_or_zero(),
-                b1,
-                b2,
-            };
+            let triangle = word(tri, 9);
             match best {
-                Some(b) if b.t < t || (b.t == t && b.triangle <= candidate.triangle) => {}
-                _ => best = Some(candidate),
+                Some((b, ..)) if b.t < t || (b.t == t && b.triangle <= triangle) => {}
+                _ => {
+                    let hit = Hit {
+                        t,
+                        triangle,
+                        triangle_address: addr,
+                        material: word(tri, 10),
+                        normal: Vec3::ZERO,
+                        b1,
+                        b2,
+                    };
+                    best = Some((hit, p1 - p0, p2 - p0));
+                }
             }
         }
-        (best.map_or(t_max, |b| b.t), false)
+        (best.map_or(t_max, |(b, ..)| b.t), false)
     });
-    best
+    best.map(|(hit, e1, e2)| Hit { normal: e1.cross(e2).normalize_or_zero(), ..hit })
 }
 
 /// Whether anything blocks `ray` between `t_min` and `t_max` (a shadow ray). Stops at the first hit.
