@@ -50,9 +50,6 @@ pub enum KernelFault {
     },
 }
 
-/// Regions [`ThreadContext::region_of`] keeps.
-const RECENT_REGIONS: usize = 4;
-
 /// The state of one simulated thread while it shades one pixel.
 pub struct ThreadContext<'m> {
     machine: &'m Machine,
@@ -62,10 +59,9 @@ pub struct ThreadContext<'m> {
     pub(crate) stats: Stats,
     pub(crate) fault: Option<KernelFault>,
     pub(crate) output: String,
-    /// The regions of the last accesses outside the header, the latest first: kernels read
-    /// records word by word, and go back and forth between a few regions (a light, its emitter
-    /// list, the triangles), so most accesses need no lookup.
-    recent_regions: [Region; RECENT_REGIONS],
+    /// The region of the last access outside the header: kernels read records word by word,
+    /// so most accesses need no lookup.
+    recent_region: Region,
 }
 
 impl<'m> ThreadContext<'m> {
@@ -79,7 +75,7 @@ impl<'m> ThreadContext<'m> {
             stats: Stats::default(),
             fault: None,
             output: String::new(),
-            recent_regions: [Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS }; RECENT_REGIONS],
+            recent_region: Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS },
         }
     }
 
@@ -116,37 +112,26 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
-    /// The region of `addr` (inside memory): the header (always words 0-41), or through the
-    /// cache of recent regions. Kernels mostly alternate between a header word (a region's
-    /// address) and that region's words, so the header takes no entry.
+    /// The region of `addr` (inside memory): the header (always words 0-41), the region of the
+    /// last access, or a lookup in the region map's page table. Kernels mostly alternate between
+    /// a header word (a region's address) and that region's words, so the header is not kept.
     #[inline]
     fn region_of(&mut self, addr: u32) -> RegionKind {
         if addr < layout::HEADER_WORDS {
             return RegionKind::Header;
         }
-        if self.recent_regions[0].contains(addr) {
-            return self.recent_regions[0].kind;
+        if self.recent_region.contains(addr) {
+            return self.recent_region.kind;
         }
         self.region_of_slow(addr)
     }
 
-    /// [`ThreadContext::region_of`] past the latest region: the others, then a lookup; the
-    /// region found becomes the latest.
+    /// [`ThreadContext::region_of`] past the last region: a lookup, and the region found becomes
+    /// the last.
     #[inline(never)]
     fn region_of_slow(&mut self, addr: u32) -> RegionKind {
-        let recent = &mut self.recent_regions;
-        let mut latest = match recent[1..].iter().position(|r| r.contains(addr)) {
-            Some(k) => recent[k + 1],
-            None => self.machine.regions().region_at(addr),
-        };
-        // move the others down one, up to the found one's place or the last
-        for r in recent.iter_mut() {
-            std::mem::swap(r, &mut latest);
-            if latest.contains(addr) {
-                break;
-            }
-        }
-        recent[0].kind
+        self.recent_region = self.machine.regions().region_at(addr);
+        self.recent_region.kind
     }
 
     #[inline]

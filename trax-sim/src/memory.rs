@@ -131,7 +131,14 @@ impl Region {
 pub struct RegionMap {
     regions: Vec<Region>,
     by_kind: [Option<Region>; RegionKind::COUNT],
+    /// Per page of `1 << PAGE_SHIFT` words, up to the end of the last region: the index of the
+    /// first region that ends past the page's first word, where the search for an address of
+    /// that page starts.
+    pages: Vec<u16>,
 }
+
+/// Words a page of [`RegionMap`]'s page table covers, as a power of two.
+const PAGE_SHIFT: u32 = 5;
 
 impl RegionMap {
     /// Builds the map; empty regions are dropped. Panics (a loader bug, never user input)
@@ -146,7 +153,15 @@ impl RegionMap {
         for r in &regions {
             by_kind[r.kind.index()] = Some(*r);
         }
-        RegionMap { regions, by_kind }
+        let end = regions.last().map_or(0, |r| r.end as u64);
+        let pages = match u16::try_from(regions.len()) {
+            Ok(_) => (0..end.div_ceil(1 << PAGE_SHIFT))
+                .map(|page| regions.partition_point(|r| (r.end as u64) <= page << PAGE_SHIFT) as u16)
+                .collect(),
+            // too many regions for the table's entries: every lookup searches them all
+            Err(_) => Vec::new(),
+        };
+        RegionMap { regions, by_kind, pages }
     }
 
     pub fn regions(&self) -> &[Region] {
@@ -167,8 +182,19 @@ impl RegionMap {
 
     /// The region holding `addr`; for a gap between regions (or past the last one), an
     /// [`RegionKind::Unassigned`] region spanning the gap.
+    #[inline]
     pub fn region_at(&self, addr: u32) -> Region {
-        let i = self.regions.partition_point(|r| r.end <= addr);
+        let i = match self.pages.get((addr >> PAGE_SHIFT) as usize) {
+            // the regions that end within the page before `addr` are few
+            Some(&first) => {
+                let mut i = first as usize;
+                while self.regions.get(i).is_some_and(|r| r.end <= addr) {
+                    i += 1;
+                }
+                i
+            }
+            None => self.regions.partition_point(|r| r.end <= addr),
+        };
         match self.regions.get(i) {
             Some(r) if r.start <= addr => *r,
             next => Region {
@@ -344,6 +370,36 @@ mod tests {
         assert_eq!(map.region_at(43), Region { kind: RegionKind::Framebuffer, start: 42, end: 54 });
         assert_eq!(map.nearest(-3).unwrap().kind, RegionKind::Header);
         assert_eq!(map.nearest(90).unwrap().kind, RegionKind::Materials);
+    }
+
+    #[test]
+    fn page_table_lookup_agrees_with_a_search() {
+        // small regions, several to a page, gaps, and a region spanning many pages
+        let map = RegionMap::new(vec![
+            Region { kind: RegionKind::Header, start: 0, end: 42 },
+            Region { kind: RegionKind::Camera, start: 42, end: 50 },
+            Region { kind: RegionKind::Light, start: 50, end: 53 },
+            Region { kind: RegionKind::Background, start: 53, end: 56 },
+            Region { kind: RegionKind::Framebuffer, start: 61, end: 64 },
+            Region { kind: RegionKind::Materials, start: 64, end: 65 },
+            Region { kind: RegionKind::Triangles, start: 96, end: 400 },
+            Region { kind: RegionKind::BvhNodes, start: 401, end: 431 },
+        ]);
+        let search = |addr: u32| {
+            let before = map.regions.iter().filter(|r| r.end <= addr).last();
+            let next = map.regions.iter().find(|r| r.end > addr);
+            match next {
+                Some(r) if r.start <= addr => *r,
+                _ => Region {
+                    kind: RegionKind::Unassigned,
+                    start: before.map_or(0, |r| r.end),
+                    end: next.map_or(u32::MAX, |r| r.start),
+                },
+            }
+        };
+        for addr in (0..600).chain([u32::MAX - 1, u32::MAX]) {
+            assert_eq!(map.region_at(addr), search(addr), "address {addr}");
+        }
     }
 
     #[test]
