@@ -415,6 +415,13 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
+    /// The point light's intensity alone: [`Light::intensity`] in 4 loads rather than 7.
+    #[inline]
+    pub fn light_intensity(&mut self) -> Vec3 {
+        let base = self.loadi(0, header::START_LIGHT);
+        self.vec3_in(base, 3, RegionKind::Light)
+    }
+
     /// The emitter list (ours): its address and the number of emissive triangles, from words
     /// 6 and 7 of the light region. Entry `k` is 2 words at `address + 2k`: the triangle's
     /// address, and the total area of emitters `0..=k`.

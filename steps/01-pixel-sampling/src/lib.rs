@@ -134,7 +134,6 @@ pub fn offset_point(ctx: &mut ThreadContext, ray: &Ray, t: f32, n: Vec3) -> Vec3
 /// if nothing blocks the way, else black. Emission and ambient are not included.
 pub fn direct_light(ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
     let light = ctx.light();
-    let material = ctx.material(hit.material);
     let n = facing_normal(hit, ray);
     let p = offset_point(ctx, ray, hit.t, n);
     let to_light = light.position - p;
@@ -143,7 +142,9 @@ pub fn direct_light(ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
     if cos <= 0.0 || ctx.bvh().occluded(&Ray::shadow_to(p, light.position, 1e-4)) {
         return Vec3::ZERO;
     }
-    material.kd * std::f32::consts::FRAC_1_PI * light.intensity * cos / d2
+    // only the diffuse colour: the material's other words are not needed
+    let kd = ctx.material_kd(hit.material);
+    kd * std::f32::consts::FRAC_1_PI * light.intensity * cos / d2
 }
 
 /// The course's shading before global illumination: direct light, a constant ambient term,

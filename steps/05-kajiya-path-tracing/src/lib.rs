@@ -319,7 +319,7 @@ pub fn area_light_estimate(ctx: &mut ThreadContext, p: Vec3, n: Vec3) -> Vec3 {
 /// number for the choice when the scene has both kinds of light.
 pub fn direct_light_one(ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
     // BEGIN SOLUTION
-    let has_point = ctx.light().intensity.max_element() > 0.0;
+    let has_point = ctx.light_intensity().max_element() > 0.0;
     let has_area = ctx.emitters().1 > 0;
     let u = if has_point && has_area { ctx.trax_rand() } else { 0.0 };
     match choose_light(has_point, has_area, u) {
@@ -450,6 +450,7 @@ pub fn continue_path(
     // BEGIN SOLUTION
     let (mut ray, mut hit, mut attenuation, mut segments) = (*ray, *hit, attenuation, segments);
     let mut result = Vec3::ZERO;
+    let epsilon = ctx.epsilon();
     // the bounce is segment `segments + 1`, its direct light segment `segments + 2`
     while segments + 2 <= max_depth {
         match termination(settings, attenuation, segments, ctx) {
@@ -460,7 +461,6 @@ pub fn continue_path(
         let origin = offset_point(ctx, &ray, hit.t, n);
         let local = sample_cosine_hemisphere(ctx);
         let dir = hemisphere_direction(&Onb::from_normal(n), local);
-        let epsilon = ctx.epsilon();
         ray = Ray::secondary(origin, dir, epsilon);
         segments += 1;
         let Some(next) = ctx.bvh().intersect(&ray) else {
