@@ -386,7 +386,7 @@ mod tests {
             Region { kind: RegionKind::BvhNodes, start: 401, end: 431 },
         ]);
         let search = |addr: u32| {
-            let before = map.regions.iter().filter(|r| r.end <= addr).last();
+            let before = map.regions.iter().rfind(|r| r.end <= addr);
             let next = map.regions.iter().find(|r| r.end > addr);
             match next {
                 Some(r) if r.start <= addr => *r,
