@@ -6,7 +6,9 @@
 //! render that stops after some passes and is resumed gives the same bytes as one that never
 //! stopped. After every pass the linear sum of all samples so far, per pixel, and the number of
 //! samples are written to `PREFIX.accum` (through a temporary file: a crash never leaves half a
-//! state behind).
+//! state behind). A pass stopped part way (Ctrl-C) keeps the blocks of pixels it finished:
+//! their samples are in the sum, and `--resume` shades the other blocks of that pass before
+//! going on, so no finished sample is lost.
 //!
 //! The file records what it belongs to: the image size, the seed, the pass size, and a
 //! fingerprint of the memory image the scene loaded into (every word but the framebuffer and
@@ -19,11 +21,14 @@ use glam::{DVec3, Vec3};
 use trax_sim::layout::header;
 use trax_sim::machine::Machine;
 use trax_sim::output;
+use trax_sim::runner;
 
-const MAGIC: &[u8; 8] = b"TRAXACC1";
+const MAGIC: &[u8; 8] = b"TRAXACC2";
 /// Magic, then width, height (u32), seed (u64), pass size, passes, samples (u32), fingerprint
-/// (u64), all little-endian; then 3 f64 a pixel, bottom row first.
-const HEADER_BYTES: usize = 8 + 4 + 4 + 8 + 4 + 4 + 4 + 8;
+/// (u64), the samples of the pass in progress (u32), all little-endian; then a byte a block
+/// of pixels (1: that block's part of the pass in progress is in the sum); then 3 f64 a pixel,
+/// bottom row first.
+const HEADER_BYTES: usize = 8 + 4 + 4 + 8 + 4 + 4 + 4 + 8 + 4;
 
 /// The sum of the finished passes of a render.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +42,10 @@ pub struct Accumulation {
     /// Samples a pixel finished.
     pub samples: u32,
     pub fingerprint: u64,
+    /// Samples a pixel of the pass stopped part way (0 if none), and which blocks of pixels
+    /// ([`trax_sim::runner::blocks`]) it finished.
+    pub partial_samples: u32,
+    pub partial_blocks: Vec<bool>,
     /// Per pixel, the sum of its samples (the framebuffer of a pass times the pass's samples).
     pub sum: Vec<DVec3>,
 }
@@ -86,23 +95,62 @@ impl Accumulation {
             passes: 0,
             samples: 0,
             fingerprint,
+            partial_samples: 0,
+            partial_blocks: vec![false; runner::blocks(width, height)],
             sum: vec![DVec3::ZERO; width as usize * height as usize],
         }
     }
 
     /// Adds a finished pass: its framebuffer holds the mean of `samples` samples a pixel.
     pub fn add_pass(&mut self, framebuffer: &[Vec3], samples: u32) {
-        for (s, c) in self.sum.iter_mut().zip(framebuffer) {
-            *s += c.as_dvec3() * samples as f64;
+        let all = vec![true; self.partial_blocks.len()];
+        self.add_blocks(framebuffer, samples, &all);
+    }
+
+    /// Adds the blocks `done` marks of a pass of `samples` samples a pixel (the pass in
+    /// progress, if there is one: then `samples` must be its). Once every block of the pass is
+    /// in, the pass counts as finished.
+    pub fn add_blocks(&mut self, framebuffer: &[Vec3], samples: u32, done: &[bool]) {
+        let block = runner::BLOCK_PIXELS as usize;
+        for (b, (&run, kept)) in done.iter().zip(self.partial_blocks.iter_mut()).enumerate() {
+            if !run || *kept {
+                continue;
+            }
+            let range = b * block..((b + 1) * block).min(self.sum.len());
+            for (s, c) in self.sum[range.clone()].iter_mut().zip(&framebuffer[range]) {
+                *s += c.as_dvec3() * samples as f64;
+            }
+            *kept = true;
         }
-        self.passes += 1;
-        self.samples += samples;
+        if self.partial_blocks.iter().all(|&d| d) {
+            self.passes += 1;
+            self.samples += samples;
+            self.partial_samples = 0;
+            self.partial_blocks.iter_mut().for_each(|d| *d = false);
+        } else {
+            self.partial_samples = samples;
+        }
+    }
+
+    /// Whether a pass was stopped part way.
+    pub fn has_partial(&self) -> bool {
+        self.partial_blocks.iter().any(|&d| d)
+    }
+
+    /// Samples of pixel `p` in the sum.
+    fn samples_of(&self, p: usize) -> u32 {
+        let partial = self.partial_blocks[p / runner::BLOCK_PIXELS as usize];
+        self.samples + if partial { self.partial_samples } else { 0 }
     }
 
     /// The image so far: the mean of every finished sample, per pixel.
     pub fn mean(&self) -> Vec<Vec3> {
-        let n = self.samples.max(1) as f64;
-        self.sum.iter().map(|s| (*s / n).as_vec3()).collect()
+        (0..self.sum.len()).map(|p| (self.sum[p] / self.samples_of(p).max(1) as f64).as_vec3()).collect()
+    }
+
+    /// The most samples any pixel has.
+    pub fn max_samples(&self) -> u32 {
+        self.samples + if self.has_partial() { self.partial_samples } else { 0 }
     }
 
     /// Writes the state to `path`, whole or not at all.
@@ -116,6 +164,8 @@ impl Accumulation {
         bytes.extend_from_slice(&self.passes.to_le_bytes());
         bytes.extend_from_slice(&self.samples.to_le_bytes());
         bytes.extend_from_slice(&self.fingerprint.to_le_bytes());
+        bytes.extend_from_slice(&self.partial_samples.to_le_bytes());
+        bytes.extend(self.partial_blocks.iter().map(|&d| d as u8));
         for s in &self.sum {
             for v in s.to_array() {
                 bytes.extend_from_slice(&v.to_le_bytes());
@@ -136,16 +186,18 @@ impl Accumulation {
         let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().expect("8 bytes"));
         let (width, height) = (u32_at(8), u32_at(12));
         let pixels = width as usize * height as usize;
-        if bytes.len() != HEADER_BYTES + 24 * pixels {
+        let blocks = runner::blocks(width, height);
+        let expected = HEADER_BYTES + blocks + 24 * pixels;
+        if bytes.len() != expected {
             return Err(bad(&format!(
-                "truncated or damaged: {} bytes, a {width}x{height} render needs {}",
-                bytes.len(),
-                HEADER_BYTES + 24 * pixels
+                "truncated or damaged: {} bytes, a {width}x{height} render needs {expected}",
+                bytes.len()
             )));
         }
+        let partial_blocks: Vec<bool> = bytes[HEADER_BYTES..HEADER_BYTES + blocks].iter().map(|&b| b != 0).collect();
         let mut sum = Vec::with_capacity(pixels);
         for p in 0..pixels {
-            let o = HEADER_BYTES + 24 * p;
+            let o = HEADER_BYTES + blocks + 24 * p;
             let v = |k: usize| f64::from_le_bytes(bytes[o + 8 * k..o + 8 * k + 8].try_into().expect("8 bytes"));
             sum.push(DVec3::new(v(0), v(1), v(2)));
         }
@@ -157,6 +209,8 @@ impl Accumulation {
             passes: u32_at(28),
             samples: u32_at(32),
             fingerprint: u64_at(36),
+            partial_samples: u32_at(44),
+            partial_blocks,
             sum,
         })
     }
@@ -211,6 +265,33 @@ mod tests {
         std::fs::write(&path, b"P6 not a state").unwrap();
         assert!(Accumulation::load(&path).unwrap_err().contains("not a saved render"));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_pass_stopped_part_way_keeps_its_finished_blocks() {
+        // 10 x 20 pixels: blocks of 64 pixels, the last one of 8
+        let mut a = Accumulation::new(10, 20, 1, 4, 0);
+        assert_eq!(a.partial_blocks.len(), 4);
+        a.add_pass(&[Vec3::ONE; 200], 4);
+        a.add_blocks(&[Vec3::splat(3.0); 200], 4, &[true, false, true, false]);
+        assert_eq!((a.passes, a.samples, a.partial_samples), (1, 4, 4));
+        assert!(a.has_partial());
+        let m = a.mean();
+        assert_eq!(m[0], Vec3::splat(2.0)); // block 0: both passes
+        assert_eq!(m[64], Vec3::ONE); // block 1: the first pass only
+        assert_eq!(m[199], Vec3::ONE);
+        // the state survives the file, partial blocks and all
+        let dir = std::env::temp_dir().join(format!("trax-accum-partial-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        a.save(&dir.join("p.accum")).unwrap();
+        let mut b = Accumulation::load(&dir.join("p.accum")).unwrap();
+        assert_eq!(a, b);
+        std::fs::remove_dir_all(&dir).unwrap();
+        // the rest of the pass: blocks already in are not added twice
+        b.add_blocks(&[Vec3::splat(3.0); 200], 4, &[true, true, true, true]);
+        assert_eq!((b.passes, b.samples, b.partial_samples), (2, 8, 0));
+        assert!(!b.has_partial());
+        assert!(b.mean().iter().all(|&c| c == Vec3::splat(2.0)));
     }
 
     #[test]

@@ -12,7 +12,7 @@ use step06_pure_path_tracing::tonemap::ToneMap;
 use trax_sim::layout::{Hardware, LayoutError, Settings, header};
 use trax_sim::output;
 use trax_sim::prelude::*;
-use trax_sim::runner::{Progress, RunError};
+use trax_sim::runner::{Progress, RunError, run_blocks};
 use trax_sim::scene::Scene;
 
 use crate::accumulate::{self, Accumulation};
@@ -195,8 +195,10 @@ pub struct Rendered {
     pub image: Vec<Vec3>,
     /// The operator the PNG was tone mapped with.
     pub tonemap: ToneMap,
-    /// Samples a pixel in the image, and the passes they took (all runs; this run's).
+    /// Samples a pixel in the image, and the passes they took (all runs; this run's). After a
+    /// stop part way through a pass, the pixels of its finished blocks have `samples_max`.
     pub samples: u32,
+    pub samples_max: u32,
     pub passes: u32,
     pub passes_this_run: u32,
     pub ending: Ending,
@@ -370,15 +372,23 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
             ending = Ending::Stopped;
             break;
         }
-        let samples = per_pass.min(args.num_samples - acc.samples);
+        // a pass stopped part way is finished first, with its own sample count
+        let samples =
+            if acc.has_partial() { acc.partial_samples } else { per_pass.min(args.num_samples - acc.samples) };
+        let selected: Option<Vec<bool>> = acc.has_partial().then(|| acc.partial_blocks.iter().map(|d| !d).collect());
         machine.memory().write_i32s(header::NUM_SAMPLES as usize, &[samples as i32]);
         let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
         let options = RunOptions { seed: accumulate::pass_seed(args.seed, acc.passes), threads: args.threads };
-        match run_cancellable(&machine, kernel.as_ref(), &options, Some(&callback), cancel) {
-            Ok(result) => {
-                stats.merge(&result.stats);
-                printed.push_str(&result.output);
-                host_threads = result.host_threads;
+        let stopped;
+        match run_blocks(&machine, kernel.as_ref(), &options, Some(&callback), cancel, selected.as_deref()) {
+            Ok(partial) => {
+                stats.merge(&partial.result.stats);
+                printed.push_str(&partial.result.output);
+                host_threads = partial.result.host_threads;
+                // a block this run should have shaded and did not: stopped by Ctrl-C
+                let wanted = |b: usize| selected.as_deref().is_none_or(|w| w[b]);
+                stopped = partial.done.iter().enumerate().any(|(b, &d)| wanted(b) && !d);
+                acc.add_blocks(&machine.framebuffer(), samples, &partial.done);
             }
             Err(RunError::Cancelled) => {
                 ending = Ending::Stopped;
@@ -389,10 +399,16 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
                 return Err(e.to_string());
             }
         }
-        acc.add_pass(&machine.framebuffer(), samples);
-        passes_run += 1;
-        if remaining_passes > 1 || args.resume || acc.passes > 1 {
+        if stopped {
+            ending = Ending::Stopped;
+        } else {
+            passes_run += 1;
+        }
+        if remaining_passes > 1 || args.resume || acc.passes > 1 || stopped {
             acc.save(&state).map_err(|e| format!("cannot write {}: {e}", state.display()))?;
+        }
+        if stopped {
+            break;
         }
     }
     bar.finish_and_clear();
@@ -400,15 +416,16 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     if !printed.is_empty() {
         print!("{printed}");
     }
-    if acc.samples == 0 {
-        return Err("interrupted before the first pass finished: nothing written".into());
+    if acc.samples == 0 && !acc.has_partial() {
+        return Err("interrupted before the first block of pixels finished: nothing written".into());
     }
     if ending == Ending::Stopped && !state.exists() {
         acc.save(&state).map_err(|e| format!("cannot write {}: {e}", state.display()))?;
     }
 
-    // One pass: the framebuffer itself, bit for bit; several: their mean.
-    let image = if acc.passes == 1 { machine.framebuffer() } else { acc.mean() };
+    // The mean of the samples each pixel has: for one pass, the framebuffer itself, bit for
+    // bit (x · n / n is exact in f64).
+    let image = acc.mean();
     let tonemap = args.tone.resolve(tonemap_kind, &image);
     let display = tonemap.apply_image(&image);
     output::write_png_pixels(args.width, args.height, &display, &png)
@@ -461,6 +478,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
         image,
         tonemap,
         samples: acc.samples,
+        samples_max: acc.max_samples(),
         passes: acc.passes,
         passes_this_run: passes_run,
         ending,
@@ -511,10 +529,12 @@ pub fn summary(r: &Rendered) -> String {
     }
     text.push('\n');
     if r.ending == Ending::Stopped {
-        text += &format!(
-            "Stopped after {} samples a pixel; `trax render --resume` with the same flags continues\n",
-            r.samples
-        );
+        let samples = if r.samples_max > r.samples {
+            format!("{} samples a pixel ({} in the blocks the last pass finished)", r.samples, r.samples_max)
+        } else {
+            format!("{} samples a pixel", r.samples)
+        };
+        text += &format!("Stopped after {samples}; `trax render --resume` with the same flags continues\n");
     }
     text
 }

@@ -617,14 +617,15 @@ fn tone_mapping_changes_the_png_and_never_the_exr() {
     }
 }
 
-/// Ctrl-C (SIGINT) in the middle of a long render: the finished passes are written, exit
-/// status 130, and `--resume` goes on from there.
+/// Ctrl-C (SIGINT) in the middle of a long render: the finished passes, and the finished blocks
+/// of the pass it stopped, are written, exit status 130; `--resume` goes on from there, to the
+/// very bytes of a render that never stopped.
 #[cfg(unix)]
 #[test]
-fn ctrl_c_writes_the_image_so_far() {
+fn ctrl_c_writes_the_image_so_far_and_resume_loses_no_sample() {
     let dir = TestDir::new("ctrl-c");
     let prefix = dir.out();
-    let args = ["render", "--quiet", "--step", "6", "--width", "32", "--height", "32", "--pass-samples", "4"];
+    let args = ["render", "--quiet", "--step", "6", "--width", "64", "--height", "64", "--pass-samples", "4"];
     let child = Command::new(env!("CARGO_BIN_EXE_trax"))
         .args(args)
         .args(["--num-samples", "1000000", "--output-prefix", path_arg(&prefix)])
@@ -648,9 +649,9 @@ fn ctrl_c_writes_the_image_so_far() {
     assert_eq!(out.status.code(), Some(130), "stderr:\n{}", stderr(&out));
     assert_mentions(&stderr(&out), &["interrupted"]);
     assert_mentions(&stdout(&out), &["Stopped after", "--resume"]);
-    assert_eq!(png_size(&dir.path.join("out.png")), (32, 32));
+    assert_eq!(png_size(&dir.path.join("out.png")), (64, 64));
     assert_exr(&dir.path.join("out.exr"));
-    // resume: the saved samples count toward the total
+    // every pixel has at least the samples of the finished passes
     let saved = stdout(&out);
     let samples: u32 = saved
         .split("Stopped after ")
@@ -659,12 +660,19 @@ fn ctrl_c_writes_the_image_so_far() {
         .and_then(|n| n.parse().ok())
         .expect("the sample count in the message");
     assert!(samples >= 4 && samples % 4 == 0, "{samples} samples: not whole passes");
-    let total = (samples + 8).to_string();
+    // resume past the stop; the same total without a stop gives the same bytes
+    let total = (samples + 12).to_string();
     let out = trax(
         &dir.path,
         &[&args[..], &["--num-samples", &total, "--output-prefix", path_arg(&prefix), "--resume"]].concat(),
     );
     assert_mentions(&stdout(&assert_ok(out)), &[&format!("{total} sample(s) per pixel")]);
+    let whole = dir.path.join("whole");
+    assert_ok(trax(&dir.path, &[&args[..], &["--num-samples", &total, "--output-prefix", path_arg(&whole)]].concat()));
+    for ext in ["exr", "png"] {
+        let (a, b) = (dir.path.join(format!("out.{ext}")), dir.path.join(format!("whole.{ext}")));
+        assert!(read(&a) == read(&b), "the resumed {} differs from the render that never stopped", a.display());
+    }
 }
 
 #[test]

@@ -141,6 +141,43 @@ pub fn run_cancellable(
     progress: Option<&(dyn Fn(Progress) + Sync)>,
     cancel: &AtomicBool,
 ) -> Result<RunResult, RunError> {
+    let partial = run_blocks(machine, kernel, options, progress, cancel, None)?;
+    if partial.done.iter().all(|&d| d) { Ok(partial.result) } else { Err(RunError::Cancelled) }
+}
+
+/// Pixels a block of the runner's work: block `b` is pixels `64·b .. 64·(b + 1)` in raster
+/// order (`p = i·W + j`), the last block shorter.
+pub const BLOCK_PIXELS: u64 = BLOCK;
+
+/// The blocks of a `width` x `height` image.
+pub fn blocks(width: u32, height: u32) -> usize {
+    (width as u64 * height as u64).div_ceil(BLOCK) as usize
+}
+
+/// A run that may have covered only some blocks of the image.
+#[derive(Clone, Debug)]
+pub struct PartialRun {
+    pub result: RunResult,
+    /// Per block ([`blocks`]), whether its pixels were shaded (all of them, in every pass).
+    pub done: Vec<bool>,
+}
+
+/// Runs `kernel` over the blocks `selected` marks (every block if `None`), stopping early once
+/// `cancel` is raised, and says which blocks were shaded. A block's pixels get the same values
+/// whichever other blocks run, since every pixel has its own random stream: a run of some
+/// blocks and a later run of the others together make the run of all.
+///
+/// A kernel of one pass keeps the blocks it finished before `cancel`. A kernel of several
+/// passes (a splatting filter writes into its neighbours' pixels) either finishes every pass
+/// of every selected block or returns [`RunError::Cancelled`].
+pub fn run_blocks(
+    machine: &Machine,
+    kernel: &dyn Kernel,
+    options: &RunOptions,
+    progress: Option<&(dyn Fn(Progress) + Sync)>,
+    cancel: &AtomicBool,
+    selected: Option<&[bool]>,
+) -> Result<PartialRun, RunError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = options.threads {
         builder = builder.num_threads(n);
@@ -153,6 +190,15 @@ pub fn run_cancellable(
     let passes = kernel.passes().max(1) as u64;
     let total = pixels * passes;
     let blocks_per_pass = pixels.div_ceil(BLOCK);
+    let wanted = |local: u64| selected.is_none_or(|sel| sel.get(local as usize).copied().unwrap_or(false));
+    let total = if selected.is_some() {
+        (0..blocks_per_pass).filter(|&b| wanted(b)).map(|b| ((b + 1) * BLOCK).min(pixels) - b * BLOCK).sum::<u64>()
+            * passes
+    } else {
+        total
+    };
+    // Blocks finished, in the last pass run.
+    let finished: Vec<AtomicBool> = (0..blocks_per_pass).map(|_| AtomicBool::new(false)).collect();
     // The lowest block that faulted: blocks after it are skipped, blocks before it still run,
     // so the error reported is the first fault in pixel order whatever the scheduling.
     let first_fault = AtomicU64::new(u64::MAX);
@@ -174,11 +220,14 @@ pub fn run_cancellable(
                     if b > first_fault.load(Ordering::Relaxed) {
                         return (stats, output, None);
                     }
+                    let local = b - first_block;
+                    if !wanted(local) {
+                        return (stats, output, None);
+                    }
                     if cancel.load(Ordering::Relaxed) {
                         skipped.store(true, Ordering::Relaxed);
                         return (stats, output, None);
                     }
-                    let local = b - first_block;
                     let range = local * BLOCK..((local + 1) * BLOCK).min(pixels);
                     let n = range.end - range.start;
                     for p in range {
@@ -194,6 +243,7 @@ pub fn run_cancellable(
                             return (stats, output, Some(fault));
                         }
                     }
+                    finished[local as usize].store(true, Ordering::Relaxed);
                     let d = done.fetch_add(n, Ordering::Relaxed) + n;
                     let r = rays.fetch_add(stats.rays.total(), Ordering::Relaxed) + stats.rays.total();
                     if let Some(report) = progress {
@@ -209,7 +259,15 @@ pub fn run_cancellable(
             break;
         }
         if skipped.load(Ordering::Relaxed) {
-            return Err(RunError::Cancelled);
+            if passes > 1 {
+                return Err(RunError::Cancelled);
+            }
+            break;
+        }
+        if pass + 1 < passes {
+            for f in &finished {
+                f.store(false, Ordering::Relaxed);
+            }
         }
     }
 
@@ -224,5 +282,6 @@ pub fn run_cancellable(
     }
     // Each hardware thread's last atomicinc(0) found the queue empty.
     machine.globals().set(0, (pixels + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
-    Ok(RunResult { stats, output, elapsed: start.elapsed(), host_threads })
+    let done = finished.into_iter().map(AtomicBool::into_inner).collect();
+    Ok(PartialRun { result: RunResult { stats, output, elapsed: start.elapsed(), host_threads }, done })
 }

@@ -229,3 +229,29 @@ fn kernel_counters_are_summed_over_pixels_at_any_thread_count() {
         assert_eq!(r.stats.kernel.0.iter().sum::<u64>(), 16 * 8 + 8 * 120);
     }
 }
+
+#[test]
+fn blocks_run_apart_make_the_run_of_all() {
+    use std::sync::atomic::AtomicBool;
+    use trax_sim::runner::{blocks, run_blocks};
+    let options = RunOptions { seed: 4, threads: Some(2) };
+    let never = AtomicBool::new(false);
+    let whole = cornell(40, 30);
+    run(&whole, &noisy_kernel, &options, None).unwrap();
+    // 1,200 pixels: 19 blocks of 64, the last of 48; the even ones first, then the odd ones
+    let n = blocks(40, 30);
+    assert_eq!(n, 19);
+    let parts = cornell(40, 30);
+    let even: Vec<bool> = (0..n).map(|b| b % 2 == 0).collect();
+    let first = run_blocks(&parts, &noisy_kernel, &options, None, &never, Some(&even)).unwrap();
+    assert_eq!(first.done, even);
+    assert_eq!(first.result.stats.pixels, 9 * 64 + 48);
+    let odd: Vec<bool> = even.iter().map(|e| !e).collect();
+    let second = run_blocks(&parts, &noisy_kernel, &options, None, &never, Some(&odd)).unwrap();
+    assert_eq!(second.done, odd);
+    assert_eq!(parts.framebuffer_words(), whole.framebuffer_words());
+    // raised before the start: nothing is shaded, and that is said, not an error
+    let raised = AtomicBool::new(true);
+    let none = run_blocks(&parts, &noisy_kernel, &options, None, &raised, None).unwrap();
+    assert!(none.done.iter().all(|d| !d));
+}
