@@ -288,7 +288,8 @@ pub fn render(args: &RenderArgs) -> Result<Rendered, String> {
 }
 
 /// [`render`], stopping after the current block of pixels once `cancel` is raised (Ctrl-C):
-/// the passes finished so far are written out, as after `--max-passes`.
+/// the passes finished so far, and the finished blocks of the pass it stopped, are written out
+/// and saved for `--resume`.
 pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, String> {
     let entry = match &args.step {
         Some(key) => kernels::find(key)?,
@@ -296,8 +297,12 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     };
     args.path.validate()?;
     args.settings().validate().map_err(|e| e.to_string())?;
-    if args.pass_samples == 0 {
-        return Err("--pass-samples 0: a pass needs at least one sample a pixel".into());
+    if args.pass_samples == 0 || args.pass_samples > trax_sim::layout::MAX_SAMPLES {
+        return Err(format!(
+            "--pass-samples {} is out of range: 1 to {} samples a pixel",
+            args.pass_samples,
+            trax_sim::layout::MAX_SAMPLES
+        ));
     }
     if args.max_passes == Some(0) {
         return Err("--max-passes 0: run at least one pass (or leave it out)".into());
@@ -308,10 +313,9 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     let tonemap_kind = args.tone.kind(entry.tonemap)?;
     let kernel = entry.kernel(&args.path);
     // The machine is laid out for a full pass, whatever the total, so that a render and its
-    // continuation have the same memory image.
-    let pass_samples = args.pass_samples.min(args.num_samples.max(1));
+    // continuation have the same memory image; each pass writes its own count to word 17.
     let mut settings = args.settings();
-    settings.num_samples = if args.resume { args.pass_samples } else { pass_samples };
+    settings.num_samples = args.pass_samples;
     let settings = with_heap(settings, kernel.as_ref())?;
     let paths = args.scene_paths();
     let scene = load_scene(&paths).map_err(|e| e.to_string())?;

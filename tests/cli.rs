@@ -592,7 +592,8 @@ fn bad_pass_and_tone_mapping_flags_are_errors_naming_the_flag() {
         (vec!["--exposure", "inf"], vec!["--exposure"]),
         (vec!["--white", "NaN"], vec!["--white"]),
         (vec!["--white", "0"], vec!["--white"]),
-        (vec!["--pass-samples", "0"], vec!["--pass-samples"]),
+        (vec!["--pass-samples", "0"], vec!["--pass-samples 0", "out of range"]),
+        (vec!["--pass-samples", "99999999"], vec!["--pass-samples 99999999", "out of range"]),
         (vec!["--max-passes", "0"], vec!["--max-passes"]),
     ] {
         let out = render(&dir, &args);
