@@ -75,6 +75,9 @@ pub fn bench(args: &BenchArgs) -> Result<Vec<BenchResult>, String> {
     }
     args.path.validate()?;
     let entries = entries(args)?;
+    for e in &entries {
+        args.path.check_for(e)?;
+    }
     let scene =
         load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() }).map_err(|e| e.to_string())?;
     entries.iter().map(|e| bench_one(args, e, &scene)).collect()

@@ -44,6 +44,23 @@ impl PathOptions {
     }
 }
 
+/// The kernel that branches paths at the first hit (`--gi-rays`).
+const GI_RAYS_KERNEL: &str = "kajiya-path-tracing";
+
+impl PathOptions {
+    /// Checks that the options mean something for `entry`: `--gi-rays` is step 05's alone, and
+    /// another kernel would ignore it silently.
+    pub fn check_for(&self, entry: &Entry) -> Result<(), String> {
+        if self.gi_rays != 1 && entry.name != GI_RAYS_KERNEL {
+            return Err(format!(
+                "--gi-rays {}: only step 05 ({GI_RAYS_KERNEL}) branches its paths at the first hit; '{}' traces one path a sample",
+                self.gi_rays, entry.name
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Where an entry's kernel comes from.
 #[derive(Clone, Copy)]
 pub enum Source {

@@ -296,6 +296,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
         None => kernels::default_entry(),
     };
     args.path.validate()?;
+    args.path.check_for(&entry)?;
     args.settings().validate().map_err(|e| e.to_string())?;
     if args.pass_samples == 0 || args.pass_samples > trax_sim::layout::MAX_SAMPLES {
         return Err(format!(

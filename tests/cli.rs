@@ -593,6 +593,7 @@ fn bad_pass_and_tone_mapping_flags_are_errors_naming_the_flag() {
         (vec!["--white", "NaN"], vec!["--white"]),
         (vec!["--white", "0"], vec!["--white"]),
         (vec!["--pass-samples", "0"], vec!["--pass-samples 0", "out of range"]),
+        (vec!["--step", "6", "--gi-rays", "4"], vec!["--gi-rays 4", "only step 05", "'pure-path-tracing'"]),
         (vec!["--pass-samples", "99999999"], vec!["--pass-samples 99999999", "out of range"]),
         (vec!["--max-passes", "0"], vec!["--max-passes"]),
     ] {
