@@ -102,6 +102,7 @@ impl Accumulation {
     }
 
     /// Adds a finished pass: its framebuffer holds the mean of `samples` samples a pixel.
+    #[cfg(test)]
     pub fn add_pass(&mut self, framebuffer: &[Vec3], samples: u32) {
         let all = vec![true; self.partial_blocks.len()];
         self.add_blocks(framebuffer, samples, &all);

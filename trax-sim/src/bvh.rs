@@ -300,17 +300,18 @@ impl<'m> Records<'m> {
         }
     }
 
-    /// The `N` words at `addr`, expected in `words` (which starts at address `start`).
+    /// The `N` words at `addr`, expected in the region `kind` (the nodes or the triangles).
     #[inline(always)]
-    fn read<'r, const N: usize>(
+    fn read<const N: usize>(
+        &mut self,
         ctx: &mut ThreadContext<'_>,
-        words: &'r [AtomicU32],
-        start: i64,
-        counted: &mut u64,
-        spare: &'r mut [AtomicU32; 2 * NODE_WORDS],
         addr: i64,
         kind: RegionKind,
-    ) -> Option<&'r [AtomicU32]> {
+    ) -> Option<&[AtomicU32]> {
+        let (words, start, counted) = match kind {
+            RegionKind::Triangles => (self.triangles, self.triangles_start, &mut self.triangle_words),
+            _ => (self.nodes, self.nodes_start, &mut self.node_words),
+        };
         let at = addr.wrapping_sub(start) as u64 as usize;
         match words.get(at..at.wrapping_add(N)) {
             Some(w) => {
@@ -319,10 +320,10 @@ impl<'m> Records<'m> {
             }
             _ => {
                 let w = ctx.load_record::<N>(addr, kind)?;
-                for (s, v) in spare.iter_mut().zip(w) {
+                for (s, v) in self.spare.iter_mut().zip(w) {
                     *s.get_mut() = v;
                 }
-                Some(&spare[..N])
+                Some(&self.spare[..N])
             }
         }
     }
@@ -330,43 +331,19 @@ impl<'m> Records<'m> {
     /// The node pair (16 words) at `addr`.
     #[inline(always)]
     fn pair(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
-        Self::read::<{ 2 * NODE_WORDS }>(
-            ctx,
-            self.nodes,
-            self.nodes_start,
-            &mut self.node_words,
-            &mut self.spare,
-            addr,
-            RegionKind::BvhNodes,
-        )
+        self.read::<{ 2 * NODE_WORDS }>(ctx, addr, RegionKind::BvhNodes)
     }
 
     /// The node (8 words) at `addr`.
     #[inline(always)]
     fn node(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
-        Self::read::<NODE_WORDS>(
-            ctx,
-            self.nodes,
-            self.nodes_start,
-            &mut self.node_words,
-            &mut self.spare,
-            addr,
-            RegionKind::BvhNodes,
-        )
+        self.read::<NODE_WORDS>(ctx, addr, RegionKind::BvhNodes)
     }
 
     /// The triangle (11 words) at `addr`.
     #[inline(always)]
     fn triangle(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
-        Self::read::<TRIANGLE_WORDS>(
-            ctx,
-            self.triangles,
-            self.triangles_start,
-            &mut self.triangle_words,
-            &mut self.spare,
-            addr,
-            RegionKind::Triangles,
-        )
+        self.read::<TRIANGLE_WORDS>(ctx, addr, RegionKind::Triangles)
     }
 
     /// Adds the words read to the thread's load counts.
