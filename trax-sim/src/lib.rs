@@ -37,6 +37,7 @@ pub mod rng;
 pub mod runner;
 pub mod scene;
 pub mod stats;
+pub mod timing;
 
 /// What a kernel or a front end usually needs.
 pub mod prelude {
