@@ -20,7 +20,7 @@
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A, Vec4, Vec4Swizzles};
+use glam::{DVec3, Vec3, Vec3A, Vec4, Vec4Swizzles};
 use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Triangle};
 
 use crate::context::ThreadContext;
@@ -155,9 +155,22 @@ impl FlatBvh {
 /// f32 ulps of the exact one, which the conservative box test covers.
 #[inline]
 pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
-    let (p0, o, d) = (p0.as_dvec3(), ray.origin.as_dvec3(), ray.dir.as_dvec3());
-    let e1 = p1.as_dvec3() - p0;
-    let e2 = p2.as_dvec3() - p0;
+    let p0d = p0.as_dvec3();
+    let tri = (p0d, p1.as_dvec3() - p0d, p2.as_dvec3() - p0d);
+    moller_trumbore(ray.origin.as_dvec3(), ray.dir.as_dvec3(), ray.t_min, tri, t_max)
+}
+
+/// [`intersect_triangle`] on the f64 ray and the triangle's f64 corner and edges. The f32
+/// coordinates convert to f64 exactly, and so does the difference of two of them, so a
+/// caller that converts once gets the very same answers.
+#[inline(always)]
+fn moller_trumbore(
+    o: DVec3,
+    d: DVec3,
+    t_min: f32,
+    (p0, e1, e2): (DVec3, DVec3, DVec3),
+    t_max: f32,
+) -> Option<(f32, f32, f32)> {
     let pvec = d.cross(e2);
     let det = e1.dot(pvec);
     if det == 0.0 || !det.is_finite() {
@@ -175,18 +188,12 @@ pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3, t_max: f32) -
         return None;
     }
     let t = (e2.dot(qvec) * inv_det) as f32;
-    (t > ray.t_min && t < t_max).then_some((t, b1 as f32, b2 as f32))
+    (t > t_min && t < t_max).then_some((t, b1 as f32, b2 as f32))
 }
 
-/// Per-ray constants of the slab test (SIMD lanes).
-struct SlabRay {
-    origin: Vec3A,
-    inv_dir: Vec3A,
-    /// Per axis, for the test of a node pair: the origin and `1 / dir` in every lane, and what
-    /// a lane's `0 * inf` stands for (see [`SlabRay::enter_pair`]).
-    axes: [(Vec4, Vec4, Vec4); 3],
-    t_min: Vec4,
-}
+/// Relative growth of a box for the conservative slab test: 2^-16 of its largest coordinate
+/// on each axis, so that a hit the triangle test finds always lies inside its leaf's box.
+const BOX_PAD: f32 = 1.0 / 65536.0;
 
 /// 1 + 2·gamma(3) for f32 (PBRT's bound on the rounding of the slab test).
 const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
@@ -194,51 +201,145 @@ const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f3
 /// The lanes of a node pair's planes along one axis: first box min, max, second box min, max.
 const LOW_HIGH: Vec4 = Vec4::new(-1.0, 1.0, -1.0, 1.0);
 
+/// Word 6 of an interior node.
+const INTERIOR: u32 = -1i32 as u32;
+
+/// Two sibling nodes (16 words) as the slab test uses them: per axis, the planes of both
+/// boxes already grown by [`BOX_PAD`] (lanes: first min, first max, second min, second max),
+/// and each node's words 6 and 7.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pair {
+    planes: [Vec4; 3],
+    children: [(u32, u32); 2],
+}
+
+impl Pair {
+    fn from_words(w: &[u32; 2 * NODE_WORDS]) -> Self {
+        let f = |k: usize| f32::from_bits(w[k]);
+        let axis = |k: usize| {
+            let p = Vec4::new(f(k), f(k + 3), f(k + 8), f(k + 11));
+            let m = p.abs();
+            p + m.max(m.yxwz()) * BOX_PAD * LOW_HIGH
+        };
+        Pair { planes: [axis(0), axis(1), axis(2)], children: [(w[6], w[7]), (w[14], w[15])] }
+    }
+}
+
+/// One triangle (11 words) as the triangle test uses them: its f32 corners (for the normal),
+/// the f64 corner and edges (for [`moller_trumbore`]), its id (word 9) and material (word 10).
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    p: [Vec3; 3],
+    f64: (DVec3, DVec3, DVec3),
+    id: u32,
+    material: u32,
+}
+
+impl Tri {
+    fn from_words(w: &[u32; TRIANGLE_WORDS]) -> Self {
+        let v = |k: usize| Vec3::new(f32::from_bits(w[k]), f32::from_bits(w[k + 1]), f32::from_bits(w[k + 2]));
+        let p = [v(0), v(3), v(6)];
+        let p0 = p[0].as_dvec3();
+        Tri { p, f64: (p0, p[1].as_dvec3() - p0, p[2].as_dvec3() - p0), id: w[9], material: w[10] }
+    }
+}
+
+/// The BVH nodes and triangles of a memory image, decoded once when a run starts, for the
+/// traversal: node pairs with their boxes grown and laid out by axis, triangles with their
+/// f64 edges.
+///
+/// The traversal still counts every word it would read from memory (16 a node pair, 11 a
+/// triangle, 8 for the root, 1 for header word 8), so the statistics are those of a TRaX
+/// kernel reading the records. The copy cannot go stale: while a kernel runs, the scene's
+/// words are read-only ([`crate::memory::RegionKind::is_scene`]), and a run decodes them afresh.
+/// A record the copy does not hold (an address outside the regions, which the loader never
+/// writes) is read from memory, where a bad address becomes a fault.
+#[derive(Debug, Default)]
+pub struct Decoded {
+    /// Header word 8: the address of node 0.
+    start: i64,
+    /// Entry `k`: nodes `k` and `k + 1` (every node that has a successor in the region).
+    pairs: Box<[Pair]>,
+    /// Node 0's 8 words, and node 0 paired with itself for the slab test.
+    root: Option<([u32; NODE_WORDS], Pair)>,
+    /// The address of the first triangle of the triangle region.
+    triangles_start: i64,
+    triangles: Box<[Tri]>,
+}
+
+impl Decoded {
+    /// Decodes the BVH (from header word 8's address to the end of the node region) and the
+    /// triangle region of `machine`'s memory. Host-side: nothing is counted.
+    pub fn new(machine: &crate::machine::Machine) -> Self {
+        let (memory, regions) = (machine.memory(), machine.regions());
+        let start = memory.get(crate::layout::header::START_SCENE as i64).unwrap_or(0) as i32 as i64;
+        let words = |r: Option<crate::memory::Region>| r.map_or(&[][..], |r| memory.region_words(r));
+        let read = |w: &[AtomicU32]| -> Vec<u32> { w.iter().map(|a| a.load(Ordering::Relaxed)).collect() };
+        let nodes_region = regions.get(RegionKind::BvhNodes);
+        let nodes: Vec<u32> = match nodes_region {
+            Some(r) if r.start as i64 <= start && start <= r.end as i64 => {
+                read(&words(nodes_region)[(start - r.start as i64) as usize..])
+            }
+            _ => Vec::new(),
+        };
+        let count = nodes.len() / NODE_WORDS;
+        let node = |k: usize| -> &[u32] { &nodes[k * NODE_WORDS..(k + 1) * NODE_WORDS] };
+        let pairs = (0..count.saturating_sub(1))
+            .map(|k| {
+                let mut w = [0u32; 2 * NODE_WORDS];
+                w[..NODE_WORDS].copy_from_slice(node(k));
+                w[NODE_WORDS..].copy_from_slice(node(k + 1));
+                Pair::from_words(&w)
+            })
+            .collect();
+        let root = (count > 0).then(|| {
+            let mut both = [0u32; 2 * NODE_WORDS];
+            both[..NODE_WORDS].copy_from_slice(node(0));
+            both[NODE_WORDS..].copy_from_slice(node(0));
+            (both[..NODE_WORDS].try_into().expect("8 words"), Pair::from_words(&both))
+        });
+        let tri_region = regions.get(RegionKind::Triangles);
+        let tri_words = read(words(tri_region));
+        let triangles =
+            tri_words.chunks_exact(TRIANGLE_WORDS).map(|w| Tri::from_words(w.try_into().expect("11 words"))).collect();
+        Decoded { start, pairs, root, triangles_start: tri_region.map_or(0, |r| r.start as i64), triangles }
+    }
+}
+
+/// Per-ray constants of the slab test (SIMD lanes).
+struct SlabRay {
+    /// Per axis: the origin and `1 / dir` in every lane, and what a lane's `0 * inf` stands for
+    /// (see [`SlabRay::enter_pair`]).
+    axes: [(Vec4, Vec4, Vec4); 3],
+    t_min: Vec4,
+    /// Whether a lane can be NaN: `1 / dir` is infinite on some axis (or the origin is not
+    /// finite). Otherwise the NaN repair is skipped, which changes no result.
+    nan_possible: bool,
+}
+
 impl SlabRay {
     fn new(ray: &Ray) -> Self {
-        let inv_dir = Vec3A::from(ray.dir).recip();
+        let inv_dir = ray.dir.recip();
         let axis = |o: f32, inv: f32| (Vec4::splat(o), Vec4::splat(inv), Vec4::splat(inv) * LOW_HIGH);
         SlabRay {
-            origin: Vec3A::from(ray.origin),
-            inv_dir,
             axes: [axis(ray.origin.x, inv_dir.x), axis(ray.origin.y, inv_dir.y), axis(ray.origin.z, inv_dir.z)],
             t_min: Vec4::splat(ray.t_min),
+            nan_possible: !(inv_dir.is_finite() && ray.origin.is_finite()),
         }
     }
 
-    /// Where the ray enters the box of the node `w` (its 8 words), if it meets the box within
-    /// `[t_min, t_max]`, conservatively: the box is grown by a relative 2^-16 of its
-    /// coordinates so a triangle test can never hit outside it.
+    /// Where the ray enters each box of `pair`, if it meets the box within `[t_min, t_max]`:
+    /// bit 0 of the mask for the first node, bit 2 for the second, the entry distances in lanes
+    /// 0 and 2. One SIMD lane per plane; the boxes are conservative (see [`Pair`]).
     #[inline(always)]
-    fn enter(&self, w: &[AtomicU32], t_min: f32, t_max: f32) -> Option<f32> {
-        let (min, max) = (Vec3A::from(vec3_at(w, 0)), Vec3A::from(vec3_at(w, 3)));
-        let pad = min.abs().max(max.abs()) * (1.0 / 65536.0);
-        let t0 = (min - pad - self.origin) * self.inv_dir;
-        let t1 = (max + pad - self.origin) * self.inv_dir;
-        // 0 * inf: the origin lies on a slab plane of an axis the ray does not move along;
-        // it is inside that slab for every t.
-        let t0 = Vec3A::select(t0.is_nan_mask(), Vec3A::NEG_INFINITY, t0);
-        let t1 = Vec3A::select(t1.is_nan_mask(), Vec3A::INFINITY, t1);
-        let near = t0.min(t1).max_element();
-        let far = t0.max(t1).min_element() * SLAB_SLACK;
-        (near <= far && far >= t_min && near <= t_max).then_some(near)
-    }
-
-    /// [`SlabRay::enter`] for both nodes of the pair `w` (16 words) at once, one SIMD lane per
-    /// plane: bit 0 of the mask for the first node, bit 2 for the second, and where the ray
-    /// enters them in lanes 0 and 2.
-    #[inline(always)]
-    fn enter_pair(&self, w: &[AtomicU32], t_max: f32) -> (u32, Vec4) {
+    fn enter_pair<const NAN_POSSIBLE: bool>(&self, pair: &Pair, t_max: f32) -> (u32, Vec4) {
         let axis = |k: usize| {
             let (o, inv, zero_dir) = self.axes[k];
-            let p = Vec4::new(f32_at(w, k), f32_at(w, k + 3), f32_at(w, k + 8), f32_at(w, k + 11));
-            let m = p.abs();
-            let pad = m.max(m.yxwz()) * (1.0 / 65536.0);
-            let t = (p + pad * LOW_HIGH - o) * inv;
+            let t = (pair.planes[k] - o) * inv;
             // 0 * inf: the origin lies on a plane of an axis the ray does not move along; it is
             // inside that slab for every t, so the lane gets the infinity that leaves the other
             // plane's distance to decide: -inf for a near plane, +inf for a far one.
-            let t = Vec4::select(t.is_nan_mask(), zero_dir, t);
+            let t = if NAN_POSSIBLE { Vec4::select(t.is_nan_mask(), zero_dir, t) } else { t };
             let swapped = t.yxwz();
             (t.min(swapped), t.max(swapped))
         };
@@ -250,179 +351,87 @@ impl SlabRay {
     }
 }
 
-/// Word 6 of an interior node.
-const INTERIOR: u32 = -1i32 as u32;
-
-#[inline(always)]
-fn word(w: &[AtomicU32], k: usize) -> u32 {
-    w[k].load(Ordering::Relaxed)
-}
-
-#[inline(always)]
-fn f32_at(w: &[AtomicU32], k: usize) -> f32 {
-    f32::from_bits(word(w, k))
-}
-
-#[inline(always)]
-fn vec3_at(w: &[AtomicU32], k: usize) -> Vec3 {
-    Vec3::new(f32::from_bits(word(w, k)), f32::from_bits(word(w, k + 1)), f32::from_bits(word(w, k + 2)))
-}
-
-/// Counted reads of the nodes and triangles for one traversal. A record that lies inside its
-/// region (the usual case) is read straight from the region's words and counted in bulk, as
-/// that many loads of the region, when the traversal ends; any other record goes through
-/// [`ThreadContext::load_record`], which counts it word by word or records the fault.
-struct Records<'m> {
-    nodes: &'m [AtomicU32],
-    nodes_start: i64,
-    triangles: &'m [AtomicU32],
-    triangles_start: i64,
-    /// Words read from `nodes` and `triangles` so far, not yet counted.
+/// Words read so far by one traversal, counted as loads when it ends.
+#[derive(Default)]
+struct Reads {
     node_words: u64,
     triangle_words: u64,
-    /// A record read the slow way.
-    spare: [AtomicU32; 2 * NODE_WORDS],
+    visited: u64,
+    tests: u64,
 }
 
-impl<'m> Records<'m> {
-    fn new(ctx: &ThreadContext<'m>) -> Self {
-        let (memory, regions) = (ctx.machine().memory(), ctx.machine().regions());
-        let region = |kind| regions.get(kind).unwrap_or(crate::memory::Region { kind, start: 0, end: 0 });
-        let (nodes, triangles) = (region(RegionKind::BvhNodes), region(RegionKind::Triangles));
-        Records {
-            nodes: memory.region_words(nodes),
-            nodes_start: nodes.start as i64,
-            triangles: memory.region_words(triangles),
-            triangles_start: triangles.start as i64,
-            node_words: 0,
-            triangle_words: 0,
-            spare: Default::default(),
-        }
-    }
-
-    /// The `N` words at `addr`, expected in the region `kind` (the nodes or the triangles).
-    #[inline(always)]
-    fn read<const N: usize>(
-        &mut self,
-        ctx: &mut ThreadContext<'_>,
-        addr: i64,
-        kind: RegionKind,
-    ) -> Option<&[AtomicU32]> {
-        let (words, start, counted) = match kind {
-            RegionKind::Triangles => (self.triangles, self.triangles_start, &mut self.triangle_words),
-            _ => (self.nodes, self.nodes_start, &mut self.node_words),
-        };
-        let at = addr.wrapping_sub(start) as u64 as usize;
-        match words.get(at..at.wrapping_add(N)) {
-            Some(w) => {
-                *counted += N as u64;
-                Some(w)
-            }
-            _ => {
-                let w = ctx.load_record::<N>(addr, kind)?;
-                for (s, v) in self.spare.iter_mut().zip(w) {
-                    *s.get_mut() = v;
-                }
-                Some(&self.spare[..N])
-            }
-        }
-    }
-
-    /// The node pair (16 words) at `addr`.
-    #[inline(always)]
-    fn pair(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
-        self.read::<{ 2 * NODE_WORDS }>(ctx, addr, RegionKind::BvhNodes)
-    }
-
-    /// The node (8 words) at `addr`.
-    #[inline(always)]
-    fn node(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
-        self.read::<NODE_WORDS>(ctx, addr, RegionKind::BvhNodes)
-    }
-
-    /// The triangle (11 words) at `addr`.
-    #[inline(always)]
-    fn triangle(&mut self, ctx: &mut ThreadContext<'_>, addr: i64) -> Option<&[AtomicU32]> {
-        self.read::<TRIANGLE_WORDS>(ctx, addr, RegionKind::Triangles)
-    }
-
-    /// Adds the words read to the thread's load counts.
-    fn count(&self, ctx: &mut ThreadContext<'_>) {
-        ctx.stats.loads.0[RegionKind::BvhNodes.index()] += self.node_words;
-        ctx.stats.loads.0[RegionKind::Triangles.index()] += self.triangle_words;
-    }
-}
-
-/// Walks the tree nearest child first; `on_triangle` gets each triangle (its address and words)
-/// of each reached leaf and the current `t_max`, returns the new `t_max` and whether to stop.
+/// Walks the tree nearest child first; `on_triangle` gets each triangle (its address and
+/// record) of each reached leaf and the current `t_max`, returns the new `t_max` and whether
+/// to stop.
 ///
 /// The children of a node are read together (the two 8-word nodes of a pair are adjacent) and
 /// both boxes are tested before descending. The children the ray meets are pushed with their
 /// entry distances, the nearer on top; a popped node whose entry lies beyond the closest hit
 /// found by then is skipped, and a popped leaf has its triangles tested.
 #[inline(always)]
-fn traverse(
-    ctx: &mut ThreadContext<'_>,
-    ray: &Ray,
-    on_triangle: impl FnMut(&Ray, u32, &[AtomicU32], f32) -> (f32, bool),
-) {
+fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, mut on_triangle: impl FnMut(u32, &Tri, f32) -> (f32, bool)) {
     ctx.stats.rays.add(ray.kind);
-    let mut records = Records::new(ctx);
-    let mut visited = 0u64;
-    let mut tests = 0u64;
+    let decoded = ctx.decoded();
+    let mut reads = Reads::default();
     // The thread's stack, allocated once for all its rays rather than cleared for each.
     let mut stack = std::mem::take(&mut ctx.traversal_stack);
     if stack.is_empty() {
         stack = vec![(0, 0, 0.0); MAX_DEPTH + 2].into_boxed_slice();
     }
-    walk(ctx, ray, &mut records, &mut stack, &mut visited, &mut tests, on_triangle);
+    let slab = SlabRay::new(ray);
+    if slab.nan_possible {
+        walk::<true>(ctx, decoded, ray, &slab, &mut stack, &mut reads, &mut on_triangle);
+    } else {
+        walk::<false>(ctx, decoded, ray, &slab, &mut stack, &mut reads, &mut on_triangle);
+    }
     ctx.traversal_stack = stack;
-    records.count(ctx);
-    ctx.stats.bvh_nodes_visited += visited;
-    ctx.stats.triangle_tests += tests;
+    let loads = &mut ctx.stats.loads.0;
+    loads[RegionKind::Header.index()] += 1;
+    loads[RegionKind::BvhNodes.index()] += reads.node_words;
+    loads[RegionKind::Triangles.index()] += reads.triangle_words;
+    ctx.stats.bvh_nodes_visited += reads.visited;
+    ctx.stats.triangle_tests += reads.tests;
 }
 
 #[inline(always)]
-fn walk(
+fn walk<const NAN_POSSIBLE: bool>(
     ctx: &mut ThreadContext<'_>,
+    decoded: &Decoded,
     ray: &Ray,
-    records: &mut Records<'_>,
+    slab: &SlabRay,
     stack: &mut [(u32, u32, f32)],
-    visited: &mut u64,
-    tests: &mut u64,
-    mut on_triangle: impl FnMut(&Ray, u32, &[AtomicU32], f32) -> (f32, bool),
+    reads: &mut Reads,
+    on_triangle: &mut impl FnMut(u32, &Tri, f32) -> (f32, bool),
 ) {
-    let slab = SlabRay::new(ray);
-    let start = ctx.loadi(0, 8) as i64;
+    let start = decoded.start;
     let mut t_max = ray.t_max;
-    // A leaf's triangles; false to stop the walk (a fault, or `on_triangle` said so).
-    let mut leaf = |ctx: &mut ThreadContext<'_>, records: &mut Records<'_>, count: u32, first: u32, t_max: &mut f32| {
-        for k in 0..count as i64 {
-            let addr = first as i64 + TRIANGLE_WORDS as i64 * k;
-            let Some(tri) = records.triangle(ctx, addr) else {
-                return false;
-            };
-            *tests += 1;
-            let (t, stop) = on_triangle(ray, addr as u32, tri, *t_max);
-            *t_max = t;
-            if stop {
-                return false;
-            }
+    // The root: from the copy, or from memory (which faults if it lies outside).
+    let mut spare;
+    let (root, root_pair) = match &decoded.root {
+        Some((w, pair)) => {
+            reads.node_words += NODE_WORDS as u64;
+            (*w, pair)
         }
-        true
+        None => match ctx.load_record::<NODE_WORDS>(start, RegionKind::BvhNodes) {
+            Some(w) => {
+                let mut both = [0u32; 2 * NODE_WORDS];
+                both[..NODE_WORDS].copy_from_slice(&w);
+                both[NODE_WORDS..].copy_from_slice(&w);
+                spare = Pair::from_words(&both);
+                (w, &spare)
+            }
+            None => return,
+        },
     };
-
-    let Some(root) = records.node(ctx, start) else {
-        return;
-    };
-    *visited += 1;
-    if slab.enter(root, ray.t_min, t_max).is_none() {
+    reads.visited += 1;
+    if slab.enter_pair::<NAN_POSSIBLE>(root_pair, t_max).0 & 1 == 0 {
         return;
     }
     // Nodes still to visit: words 6 and 7, and where the ray enters the node's box; the nearest
     // on top.
-    stack[0] = (word(root, 6), word(root, 7), f32::NEG_INFINITY);
+    stack[0] = (root[6], root[7], f32::NEG_INFINITY);
     let mut top = 1usize;
+    let mut spare_tri;
     while top > 0 {
         top -= 1;
         let (count, first, near) = stack[top];
@@ -430,16 +439,53 @@ fn walk(
             continue;
         }
         if count != INTERIOR {
-            if !leaf(ctx, records, count, first, &mut t_max) {
-                return;
+            // A leaf: `count` triangles from address `first`, 11 words apart.
+            let slot = (first as i64 - decoded.triangles_start) as u64;
+            let in_copy = slot % TRIANGLE_WORDS as u64 == 0
+                && (slot / TRIANGLE_WORDS as u64)
+                    .checked_add(count as u64)
+                    .is_some_and(|end| end <= decoded.triangles.len() as u64);
+            for k in 0..count {
+                let addr = first.wrapping_add(TRIANGLE_WORDS as u32 * k);
+                let tri = if in_copy {
+                    reads.triangle_words += TRIANGLE_WORDS as u64;
+                    &decoded.triangles[slot as usize / TRIANGLE_WORDS + k as usize]
+                } else {
+                    let at = first as i64 + TRIANGLE_WORDS as i64 * k as i64;
+                    match ctx.load_record::<TRIANGLE_WORDS>(at, RegionKind::Triangles) {
+                        Some(w) => {
+                            spare_tri = Tri::from_words(&w);
+                            &spare_tri
+                        }
+                        None => return,
+                    }
+                };
+                reads.tests += 1;
+                let (t, stop) = on_triangle(addr, tri, t_max);
+                t_max = t;
+                if stop {
+                    return;
+                }
             }
             continue;
         }
-        let Some(w) = records.pair(ctx, start + NODE_WORDS as i64 * first as i64) else {
-            return;
+        let pair = match decoded.pairs.get(first as usize) {
+            Some(p) => {
+                reads.node_words += 2 * NODE_WORDS as u64;
+                p
+            }
+            None => match ctx
+                .load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64, RegionKind::BvhNodes)
+            {
+                Some(w) => {
+                    spare = Pair::from_words(&w);
+                    &spare
+                }
+                None => return,
+            },
         };
-        *visited += 2;
-        let (hits, near) = slab.enter_pair(w, t_max);
+        reads.visited += 2;
+        let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(pair, t_max);
         if hits == 0 {
             continue;
         }
@@ -447,8 +493,9 @@ fn walk(
             ctx.fail_traversal(first);
             return;
         }
-        let a = (word(w, 6), word(w, 7), near.x);
-        let b = (word(w, 14), word(w, 15), near.z);
+        let [(a6, a7), (b6, b7)] = pair.children;
+        let a = (a6, a7, near.x);
+        let b = (b6, b7, near.z);
         match hits {
             1 => stack[top] = a,
             4 => stack[top] = b,
@@ -467,28 +514,27 @@ fn walk(
 /// The closest hit along `ray`, or `None`. Ties in `t` go to the lower triangle index, so the
 /// answer does not depend on the order in which leaves are visited.
 pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
+    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
     // The closest hit so far, with its triangle's two edges: the normal is worked out once, for
     // the hit that wins, rather than for every candidate.
     let mut best: Option<(Hit, Vec3, Vec3)> = None;
-    traverse(ctx, ray, |ray, addr, tri, t_max| {
-        let (p0, p1, p2) = (vec3_at(tri, 0), vec3_at(tri, 3), vec3_at(tri, 6));
+    traverse(ctx, ray, |addr, tri, t_max| {
         // Accept t == t_max too, so that the tie rule below can see equal hits.
         let limit = if best.is_some() { t_max.next_up() } else { t_max };
-        if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, limit) {
-            let triangle = word(tri, 9);
+        if let Some((t, b1, b2)) = moller_trumbore(o, d, ray.t_min, tri.f64, limit) {
             match best {
-                Some((b, ..)) if b.t < t || (b.t == t && b.triangle <= triangle) => {}
+                Some((b, ..)) if b.t < t || (b.t == t && b.triangle <= tri.id) => {}
                 _ => {
                     let hit = Hit {
                         t,
-                        triangle,
+                        triangle: tri.id,
                         triangle_address: addr,
-                        material: word(tri, 10),
+                        material: tri.material,
                         normal: Vec3::ZERO,
                         b1,
                         b2,
                     };
-                    best = Some((hit, p1 - p0, p2 - p0));
+                    best = Some((hit, tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
                 }
             }
         }
@@ -499,9 +545,10 @@ pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
 
 /// Whether anything blocks `ray` between `t_min` and `t_max` (a shadow ray). Stops at the first hit.
 pub fn occluded(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
+    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
     let mut blocked = false;
-    traverse(ctx, ray, |ray, _, tri, t_max| {
-        blocked = intersect_triangle(ray, vec3_at(tri, 0), vec3_at(tri, 3), vec3_at(tri, 6), t_max).is_some();
+    traverse(ctx, ray, |_, tri, t_max| {
+        blocked = moller_trumbore(o, d, ray.t_min, tri.f64, t_max).is_some();
         (t_max, blocked)
     });
     blocked

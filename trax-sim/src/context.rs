@@ -48,11 +48,20 @@ pub enum KernelFault {
         pixel: (u32, u32),
         node: u32,
     },
+    /// A store to scene data, which is read-only while a kernel runs
+    /// ([`RegionKind::is_scene`]).
+    ReadOnlyStore {
+        pixel: (u32, u32),
+        address: u32,
+        region: Region,
+    },
 }
 
 /// The state of one simulated thread while it shades one pixel.
 pub struct ThreadContext<'m> {
     machine: &'m Machine,
+    /// The BVH nodes and triangles of `machine`, decoded when the run started.
+    decoded: &'m bvh::Decoded,
     pixel: Pixel,
     hw: HardwareThread,
     rng: TraxRng,
@@ -67,10 +76,18 @@ pub struct ThreadContext<'m> {
 }
 
 impl<'m> ThreadContext<'m> {
-    pub(crate) fn new(machine: &'m Machine, pixel: Pixel, hw: HardwareThread, seed: u64, pass: u64) -> Self {
+    pub(crate) fn new(
+        machine: &'m Machine,
+        decoded: &'m bvh::Decoded,
+        pixel: Pixel,
+        hw: HardwareThread,
+        seed: u64,
+        pass: u64,
+    ) -> Self {
         let index = pixel.i as u64 * machine.width() as u64 + pixel.j as u64;
         ThreadContext {
             machine,
+            decoded,
             pixel,
             hw,
             rng: TraxRng::for_pixel_pass(seed, index, pass),
@@ -82,8 +99,8 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
-    pub(crate) fn machine(&self) -> &'m Machine {
-        self.machine
+    pub(crate) fn decoded(&self) -> &'m bvh::Decoded {
+        self.decoded
     }
 
     /// The pixel this thread is shading.
@@ -156,11 +173,26 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     fn store(&mut self, value: u32, base: i32, offset: i32) {
         let addr = base as i64 + offset as i64;
-        if self.machine.memory().set(addr, value) {
-            let region = self.region_of(addr as u32);
-            self.stats.stores.0[region.index()] += 1;
-        } else {
-            self.fail(AccessKind::Store, addr);
+        let Ok(at) = u32::try_from(addr) else {
+            return self.fail(AccessKind::Store, addr);
+        };
+        if (at as usize) >= self.machine.memory().len() {
+            return self.fail(AccessKind::Store, addr);
+        }
+        let region = self.region_of(at);
+        if region.is_scene() {
+            return self.fail_read_only(at);
+        }
+        self.machine.memory().set(addr, value);
+        self.stats.stores.0[region.index()] += 1;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn fail_read_only(&mut self, address: u32) {
+        if self.fault.is_none() {
+            let region = self.machine.regions().region_at(address);
+            self.fault = Some(KernelFault::ReadOnlyStore { pixel: (self.pixel.i, self.pixel.j), address, region });
         }
     }
 

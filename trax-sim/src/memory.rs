@@ -98,6 +98,22 @@ impl RegionKind {
     pub fn index(self) -> usize {
         self as usize
     }
+
+    /// Whether the region holds scene data the loader wrote (the header, the records read
+    /// from the scene files, the BVH and the sample tables). While a kernel runs these words
+    /// are read-only: a store to them is a fault. Kernels write the framebuffer, the z-buffer,
+    /// the rotated flags, the queue and the heap.
+    pub fn is_scene(self) -> bool {
+        !matches!(
+            self,
+            RegionKind::Framebuffer
+                | RegionKind::ZBuffer
+                | RegionKind::RotatedFlags
+                | RegionKind::Queue
+                | RegionKind::Heap
+                | RegionKind::Unassigned
+        )
+    }
 }
 
 impl fmt::Display for RegionKind {

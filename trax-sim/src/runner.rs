@@ -102,6 +102,12 @@ impl std::fmt::Display for RunError {
             RunError::Fault(KernelFault::TraversalStack { pixel, node }) => {
                 write!(f, "pixel (i={}, j={}): BVH traversal stack overflow at node {node}", pixel.0, pixel.1)
             }
+            RunError::Fault(KernelFault::ReadOnlyStore { pixel, address, region }) => write!(
+                f,
+                "pixel (i={}, j={}): store to word {address}, in the {} region (words {}..{}); the scene is \
+                 read-only while a kernel runs: store to the framebuffer, the z-buffer or the heap",
+                pixel.0, pixel.1, region.kind, region.start, region.end
+            ),
             RunError::ThreadPool(e) => write!(f, "cannot start the host threads: {e}"),
             RunError::Cancelled => write!(f, "the render was interrupted"),
         }
@@ -184,6 +190,7 @@ pub fn run_blocks(
     }
     let pool = builder.build().map_err(|e| RunError::ThreadPool(e.to_string()))?;
     let host_threads = pool.current_num_threads();
+    let decoded = crate::bvh::Decoded::new(machine);
 
     let (w, h) = (machine.width() as u64, machine.height() as u64);
     let pixels = w * h;
@@ -233,7 +240,7 @@ pub fn run_blocks(
                     for p in range {
                         let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
                         let hw = hardware_thread(machine, p);
-                        let mut ctx = ThreadContext::new(machine, pixel, hw, options.seed, pass);
+                        let mut ctx = ThreadContext::new(machine, &decoded, pixel, hw, options.seed, pass);
                         kernel.shade_pass(&mut ctx, pixel, pass as usize);
                         ctx.stats.pixels += (pass == 0) as u64;
                         stats.merge(&ctx.stats);

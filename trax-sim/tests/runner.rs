@@ -119,6 +119,64 @@ fn out_of_memory_load_names_pixel_address_and_region() {
     assert!(err.contains("pixel (i=0, j=0)") && err.contains("store to word -4") && err.contains("header"), "{err}");
 }
 
+/// The scene is read-only while a kernel runs (the traversal reads a copy decoded at the start
+/// of the run): a store into it is an error naming the region, and the word keeps its value.
+#[test]
+fn store_to_scene_data_is_refused() {
+    use trax_sim::layout::header;
+    use trax_sim::memory::RegionKind;
+    let m = cornell(8, 8);
+    let nodes = m.memory().read_i32(header::START_SCENE as usize);
+    let before = m.memory().read_f32(nodes as usize + 1);
+    let kernel = move |ctx: &mut ThreadContext, px: Pixel| {
+        if (px.i, px.j) == (2, 6) {
+            ctx.storef(-1e9, nodes, 1);
+        }
+    };
+    let err = run(&m, &kernel, &RunOptions::default(), None).unwrap_err().to_string();
+    assert!(err.contains("pixel (i=2, j=6)") && err.contains(&format!("store to word {}", nodes + 1)), "{err}");
+    assert!(err.contains("BVH nodes region") && err.contains("read-only"), "{err}");
+    assert_eq!(m.memory().read_f32(nodes as usize + 1), before);
+    // every scene region is protected; the framebuffer, z-buffer and heap are not
+    for kind in RegionKind::ALL {
+        let expect = !matches!(
+            kind,
+            RegionKind::Framebuffer
+                | RegionKind::ZBuffer
+                | RegionKind::RotatedFlags
+                | RegionKind::Queue
+                | RegionKind::Heap
+                | RegionKind::Unassigned
+        );
+        assert_eq!(kind.is_scene(), expect, "{kind}");
+    }
+    let camera = m.memory().read_i32(header::START_CAMERA as usize);
+    let store = move |ctx: &mut ThreadContext, _px: Pixel| ctx.storef(0.0, camera, 0);
+    let err = run(&m, &store, &RunOptions::default(), None).unwrap_err().to_string();
+    assert!(err.contains("camera region"), "{err}");
+    let fb = |ctx: &mut ThreadContext, px: Pixel| ctx.image().set(px.i, px.j, Vec3::ONE);
+    run(&m, &fb, &RunOptions::default(), None).unwrap();
+}
+
+/// A BVH whose child index points outside memory (only host code can write one) is read from
+/// memory rather than from the decoded copy, and becomes a fault naming the word, not a panic.
+#[test]
+fn corrupt_bvh_child_is_a_memory_fault() {
+    use trax_sim::layout::header;
+    let m = cornell(4, 4);
+    let nodes = m.memory().read_i32(header::START_SCENE as usize);
+    let words = m.memory().len() as i32;
+    let child = (words - nodes) / 8 + 10; // node index well past the end of memory
+    m.memory().write_i32s(nodes as usize + 7, &[child]);
+    let kernel = |ctx: &mut ThreadContext, px: Pixel| {
+        let ray = ctx.camera().make_ray(0.0, 0.0);
+        let c = if ctx.bvh().intersect(&ray).is_some() { Vec3::ONE } else { Vec3::ZERO };
+        ctx.image().set(px.i, px.j, c);
+    };
+    let err = run(&m, &kernel, &RunOptions::default(), None).unwrap_err().to_string();
+    assert!(err.contains(&format!("load from word {}", nodes + 8 * child)) && err.contains("outside memory"), "{err}");
+}
+
 #[test]
 fn pixels_go_to_hardware_threads_round_robin() {
     let m = cornell(8, 8); // default chip: 4 TMs x 32 threads
