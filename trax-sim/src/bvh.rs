@@ -412,7 +412,7 @@ fn walk<const NAN_POSSIBLE: bool>(
             reads.node_words += NODE_WORDS as u64;
             (*w, pair)
         }
-        None => match ctx.load_record::<NODE_WORDS>(start, RegionKind::BvhNodes) {
+        None => match ctx.load_record::<NODE_WORDS>(start) {
             Some(w) => {
                 let mut both = [0u32; 2 * NODE_WORDS];
                 both[..NODE_WORDS].copy_from_slice(&w);
@@ -452,7 +452,7 @@ fn walk<const NAN_POSSIBLE: bool>(
                     &decoded.triangles[slot as usize / TRIANGLE_WORDS + k as usize]
                 } else {
                     let at = first as i64 + TRIANGLE_WORDS as i64 * k as i64;
-                    match ctx.load_record::<TRIANGLE_WORDS>(at, RegionKind::Triangles) {
+                    match ctx.load_record::<TRIANGLE_WORDS>(at) {
                         Some(w) => {
                             spare_tri = Tri::from_words(&w);
                             &spare_tri
@@ -474,9 +474,7 @@ fn walk<const NAN_POSSIBLE: bool>(
                 reads.node_words += 2 * NODE_WORDS as u64;
                 p
             }
-            None => match ctx
-                .load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64, RegionKind::BvhNodes)
-            {
+            None => match ctx.load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64) {
                 Some(w) => {
                     spare = Pair::from_words(&w);
                     &spare

@@ -70,9 +70,6 @@ pub struct ThreadContext<'m> {
     pub(crate) output: String,
     /// The BVH traversal's stack: nodes still to visit, with where the ray enters them.
     pub(crate) traversal_stack: Box<[(u32, u32, f32)]>,
-    /// The region of the last access outside the header: kernels read records word by word,
-    /// so most accesses need no lookup.
-    recent_region: Region,
 }
 
 impl<'m> ThreadContext<'m> {
@@ -95,7 +92,6 @@ impl<'m> ThreadContext<'m> {
             fault: None,
             output: String::new(),
             traversal_stack: Box::default(),
-            recent_region: Region { kind: RegionKind::Header, start: 0, end: layout::HEADER_WORDS },
         }
     }
 
@@ -132,35 +128,12 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
-    /// The region of `addr` (inside memory): the header (always words 0-41), the region of the
-    /// last access, or a lookup in the region map's page table. Kernels mostly alternate between
-    /// a header word (a region's address) and that region's words, so the header is not kept.
-    #[inline]
-    fn region_of(&mut self, addr: u32) -> RegionKind {
-        if addr < layout::HEADER_WORDS {
-            return RegionKind::Header;
-        }
-        if self.recent_region.contains(addr) {
-            return self.recent_region.kind;
-        }
-        self.region_of_slow(addr)
-    }
-
-    /// [`ThreadContext::region_of`] past the last region: a lookup, and the region found becomes
-    /// the last.
-    #[inline(never)]
-    fn region_of_slow(&mut self, addr: u32) -> RegionKind {
-        self.recent_region = self.machine.regions().region_at(addr);
-        self.recent_region.kind
-    }
-
     #[inline]
     fn load(&mut self, base: i32, offset: i32) -> u32 {
         let addr = base as i64 + offset as i64;
         match self.machine.memory().get(addr) {
             Some(w) => {
-                let region = self.region_of(addr as u32);
-                self.stats.loads.0[region.index()] += 1;
+                self.stats.loads.0[self.machine.regions().kind_index(addr as u32)] += 1;
                 w
             }
             None => {
@@ -179,12 +152,12 @@ impl<'m> ThreadContext<'m> {
         if (at as usize) >= self.machine.memory().len() {
             return self.fail(AccessKind::Store, addr);
         }
-        let region = self.region_of(at);
-        if region.is_scene() {
+        let kind = self.machine.regions().kind_index(at);
+        if RegionKind::ALL[kind].is_scene() {
             return self.fail_read_only(at);
         }
         self.machine.memory().set(addr, value);
-        self.stats.stores.0[region.index()] += 1;
+        self.stats.stores.0[kind] += 1;
     }
 
     #[cold]
@@ -196,17 +169,20 @@ impl<'m> ThreadContext<'m> {
         }
     }
 
-    /// `N` consecutive words from `addr`, expected in region `hint` (a record): counted as `N`
-    /// loads of that region after a constant-time check, or word by word if the guess is
-    /// wrong. `None` (and a fault) if the record leaves memory.
+    /// `N` consecutive words from `addr` (a record), counted as `N` loads: of one region when
+    /// the first and last word lie in the same region (regions are contiguous), word by word
+    /// otherwise. `None` (and a fault) if the record leaves memory.
     #[inline]
-    pub(crate) fn load_record<const N: usize>(&mut self, addr: i64, hint: RegionKind) -> Option<[u32; N]> {
+    pub(crate) fn load_record<const N: usize>(&mut self, addr: i64) -> Option<[u32; N]> {
         match self.machine.memory().get_n::<N>(addr) {
             Some(words) => {
-                let (start, n) = (addr as u32, N as u32);
-                match self.machine.regions().get(hint) {
-                    Some(r) if r.start <= start && start + n <= r.end => self.stats.loads.0[hint.index()] += N as u64,
-                    _ => self.count_loads_word_by_word(start, n),
+                let regions = self.machine.regions();
+                let (first, last) =
+                    (regions.kind_index(addr as u32), regions.kind_index((addr as u32) + (N as u32 - 1)));
+                if first == last && first != RegionKind::Unassigned.index() {
+                    self.stats.loads.0[first] += N as u64;
+                } else {
+                    self.count_loads_word_by_word(addr as u32, N as u32);
                 }
                 Some(words)
             }
@@ -221,8 +197,7 @@ impl<'m> ThreadContext<'m> {
     #[inline(never)]
     fn count_loads_word_by_word(&mut self, start: u32, n: u32) {
         for a in start..start + n {
-            let region = self.region_of(a);
-            self.stats.loads.0[region.index()] += 1;
+            self.stats.loads.0[self.machine.regions().kind_index(a)] += 1;
         }
     }
 
@@ -233,10 +208,10 @@ impl<'m> ThreadContext<'m> {
         self.fail(AccessKind::Load, bad);
     }
 
-    /// Three floats from `base + offset`, expected in region `hint`.
+    /// Three floats from `base + offset`, counted as three loads.
     #[inline]
-    fn vec3_in(&mut self, base: i32, offset: i32, hint: RegionKind) -> Vec3 {
-        let w = self.load_record::<3>(base as i64 + offset as i64, hint).unwrap_or([0; 3]);
+    fn vec3_at(&mut self, base: i32, offset: i32) -> Vec3 {
+        let w = self.load_record::<3>(base as i64 + offset as i64).unwrap_or([0; 3]);
         vec3(&w)
     }
 
@@ -365,22 +340,14 @@ impl<'m> ThreadContext<'m> {
     /// Reads three consecutive floats, counted as three `loadf`s.
     #[inline]
     pub fn load_vec3(&mut self, base: i32, offset: i32) -> Vec3 {
-        let addr = base as i64 + offset as i64;
-        match u32::try_from(addr) {
-            // the three words count in the region of the first, if it holds them all
-            Ok(first) => {
-                let hint = self.region_of(first);
-                self.vec3_in(base, offset, hint)
-            }
-            _ => Vec3::new(self.loadf(base, offset), self.loadf(base, offset + 1), self.loadf(base, offset + 2)),
-        }
+        self.vec3_at(base, offset)
     }
 
     /// Background colour (word 11; TRaX hard-codes white).
     #[inline]
     pub fn background(&mut self) -> Vec3 {
         let bg = self.loadi(0, header::START_BG);
-        self.vec3_in(bg, 0, RegionKind::Background)
+        self.vec3_at(bg, 0)
     }
 
     /// The camera block (word 10).
@@ -408,14 +375,14 @@ impl<'m> ThreadContext<'m> {
         let base = self.material_base(id);
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
         // words 0-9: illum, ka, kd, ks
-        let w = self.load_record::<10>(base as i64, RegionKind::Materials).unwrap_or([0; 10]);
+        let w = self.load_record::<10>(base as i64).unwrap_or([0; 10]);
         Material {
             illum: w[0] as i32,
             ka: vec3(&w[1..4]),
             kd: vec3(&w[4..7]),
             ks: vec3(&w[7..10]),
             ni: self.loadf(base, 16),
-            emission: self.vec3_in(emission, 0, RegionKind::Emission),
+            emission: self.vec3_at(emission, 0),
         }
     }
 
@@ -423,14 +390,14 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     pub fn material_kd(&mut self, id: u32) -> Vec3 {
         let base = self.material_base(id);
-        self.vec3_in(base, 4, RegionKind::Materials)
+        self.vec3_at(base, 4)
     }
 
     /// Material `id`'s emission alone: [`Material::emission`] in 4 loads rather than 16.
     #[inline]
     pub fn material_emission(&mut self, id: u32) -> Vec3 {
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
-        self.vec3_in(emission, 0, RegionKind::Emission)
+        self.vec3_at(emission, 0)
     }
 
     /// The address of material `id`'s 25 words (a header load).
@@ -444,17 +411,14 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     pub fn light(&mut self) -> Light {
         let base = self.loadi(0, header::START_LIGHT);
-        Light {
-            position: self.vec3_in(base, 0, RegionKind::Light),
-            intensity: self.vec3_in(base, 3, RegionKind::Light),
-        }
+        Light { position: self.vec3_at(base, 0), intensity: self.vec3_at(base, 3) }
     }
 
     /// The point light's intensity alone: [`Light::intensity`] in 4 loads rather than 7.
     #[inline]
     pub fn light_intensity(&mut self) -> Vec3 {
         let base = self.loadi(0, header::START_LIGHT);
-        self.vec3_in(base, 3, RegionKind::Light)
+        self.vec3_at(base, 3)
     }
 
     /// The emitter list (ours): its address and the number of emissive triangles, from words
@@ -506,17 +470,17 @@ impl CameraView<'_, '_> {
     pub fn make_ray(self, x: f32, y: f32) -> Ray {
         let ctx = self.ctx;
         ctx.stats.samples += 1;
-        let eye = ctx.vec3_in(self.base, camera::EYE, RegionKind::Camera);
-        let gaze = ctx.vec3_in(self.base, camera::GAZE, RegionKind::Camera);
-        let u = ctx.vec3_in(self.base, camera::U, RegionKind::Camera);
-        let v = ctx.vec3_in(self.base, camera::V, RegionKind::Camera);
+        let eye = ctx.vec3_at(self.base, camera::EYE);
+        let gaze = ctx.vec3_at(self.base, camera::GAZE);
+        let u = ctx.vec3_at(self.base, camera::U);
+        let v = ctx.vec3_at(self.base, camera::V);
         Ray::new(eye, (gaze + u * x + v * y).normalize(), RayKind::Camera)
     }
 
     /// The camera's eye point.
     #[inline]
     pub fn eye(self) -> Vec3 {
-        self.ctx.vec3_in(self.base, camera::EYE, RegionKind::Camera)
+        self.ctx.vec3_at(self.base, camera::EYE)
     }
 }
 

@@ -151,6 +151,9 @@ pub struct RegionMap {
     /// first region that ends past the page's first word, where the search for an address of
     /// that page starts.
     pages: Vec<u16>,
+    /// Per word up to the end of the last region, its region's [`RegionKind::index`]: the
+    /// region of a load in one lookup.
+    kinds: Box<[u8]>,
 }
 
 /// Words a page of [`RegionMap`]'s page table covers, as a power of two.
@@ -177,7 +180,17 @@ impl RegionMap {
             // too many regions for the table's entries: every lookup searches them all
             Err(_) => Vec::new(),
         };
-        RegionMap { regions, by_kind, pages }
+        let mut kinds = vec![RegionKind::Unassigned.index() as u8; end as usize].into_boxed_slice();
+        for r in &regions {
+            kinds[r.start as usize..r.end as usize].fill(r.kind.index() as u8);
+        }
+        RegionMap { regions, by_kind, pages, kinds }
+    }
+
+    /// The [`RegionKind::index`] of the region holding `addr` ([`RegionKind::Unassigned`]'s for a gap).
+    #[inline(always)]
+    pub fn kind_index(&self, addr: u32) -> usize {
+        self.kinds.get(addr as usize).map_or(RegionKind::Unassigned.index(), |&k| k as usize)
     }
 
     pub fn regions(&self) -> &[Region] {
