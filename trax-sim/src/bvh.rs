@@ -369,7 +369,7 @@ struct Reads {
 /// entry distances, the nearer on top; a popped node whose entry lies beyond the closest hit
 /// found by then is skipped, and a popped leaf has its triangles tested.
 #[inline(always)]
-fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, mut on_triangle: impl FnMut(u32, &Tri, f32) -> (f32, bool)) {
+fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, on_triangle: &mut impl LeafVisitor) {
     ctx.stats.rays.add(ray.kind);
     let decoded = ctx.decoded();
     let mut reads = Reads::default();
@@ -380,9 +380,9 @@ fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, mut on_triangle: impl FnMut(
     }
     let slab = SlabRay::new(ray);
     if slab.nan_possible {
-        walk::<true>(ctx, decoded, ray, &slab, &mut stack, &mut reads, &mut on_triangle);
+        walk::<true>(ctx, decoded, ray, &slab, &mut stack, &mut reads, on_triangle);
     } else {
-        walk::<false>(ctx, decoded, ray, &slab, &mut stack, &mut reads, &mut on_triangle);
+        walk::<false>(ctx, decoded, ray, &slab, &mut stack, &mut reads, on_triangle);
     }
     ctx.traversal_stack = stack;
     let loads = &mut ctx.stats.loads.0;
@@ -401,7 +401,7 @@ fn walk<const NAN_POSSIBLE: bool>(
     slab: &SlabRay,
     stack: &mut [(u32, u32, f32)],
     reads: &mut Reads,
-    on_triangle: &mut impl FnMut(u32, &Tri, f32) -> (f32, bool),
+    on_triangle: &mut impl LeafVisitor,
 ) {
     let start = decoded.start;
     let mut t_max = ray.t_max;
@@ -461,7 +461,7 @@ fn walk<const NAN_POSSIBLE: bool>(
                     }
                 };
                 reads.tests += 1;
-                let (t, stop) = on_triangle(addr, tri, t_max);
+                let (t, stop) = on_triangle.triangle(addr, tri, t_max);
                 t_max = t;
                 if stop {
                     return;
@@ -509,18 +509,29 @@ fn walk<const NAN_POSSIBLE: bool>(
     }
 }
 
-/// The closest hit along `ray`, or `None`. Ties in `t` go to the lower triangle index, so the
-/// answer does not depend on the order in which leaves are visited.
-pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
-    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
-    // The closest hit so far, with its triangle's two edges: the normal is worked out once, for
-    // the hit that wins, rather than for every candidate.
-    let mut best: Option<(Hit, Vec3, Vec3)> = None;
-    traverse(ctx, ray, |addr, tri, t_max| {
+/// What a traversal does with each triangle of each leaf it reaches.
+trait LeafVisitor {
+    /// Tests the triangle at address `addr` against the ray within `t_max`; returns the new
+    /// `t_max` and whether to stop the walk.
+    fn triangle(&mut self, addr: u32, tri: &Tri, t_max: f32) -> (f32, bool);
+}
+
+/// The closest hit so far, with its triangle's two edges: the normal is worked out once, for
+/// the hit that wins, rather than for every candidate.
+struct Closest {
+    o: DVec3,
+    d: DVec3,
+    t_min: f32,
+    best: Option<(Hit, Vec3, Vec3)>,
+}
+
+impl LeafVisitor for Closest {
+    #[inline(always)]
+    fn triangle(&mut self, addr: u32, tri: &Tri, t_max: f32) -> (f32, bool) {
         // Accept t == t_max too, so that the tie rule below can see equal hits.
-        let limit = if best.is_some() { t_max.next_up() } else { t_max };
-        if let Some((t, b1, b2)) = moller_trumbore(o, d, ray.t_min, tri.f64, limit) {
-            match best {
+        let limit = if self.best.is_some() { t_max.next_up() } else { t_max };
+        if let Some((t, b1, b2)) = moller_trumbore(self.o, self.d, self.t_min, tri.f64, limit) {
+            match self.best {
                 Some((b, ..)) if b.t < t || (b.t == t && b.triangle <= tri.id) => {}
                 _ => {
                     let hit = Hit {
@@ -532,22 +543,41 @@ pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
                         b1,
                         b2,
                     };
-                    best = Some((hit, tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
+                    self.best = Some((hit, tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
                 }
             }
         }
-        (best.map_or(t_max, |(b, ..)| b.t), false)
-    });
-    best.map(|(hit, e1, e2)| Hit { normal: e1.cross(e2).normalize_or_zero(), ..hit })
+        (self.best.map_or(t_max, |(b, ..)| b.t), false)
+    }
+}
+
+/// Any hit: stops at the first.
+struct Blocked {
+    o: DVec3,
+    d: DVec3,
+    t_min: f32,
+    blocked: bool,
+}
+
+impl LeafVisitor for Blocked {
+    #[inline(always)]
+    fn triangle(&mut self, _addr: u32, tri: &Tri, t_max: f32) -> (f32, bool) {
+        self.blocked = moller_trumbore(self.o, self.d, self.t_min, tri.f64, t_max).is_some();
+        (t_max, self.blocked)
+    }
+}
+
+/// The closest hit along `ray`, or `None`. Ties in `t` go to the lower triangle index, so the
+/// answer does not depend on the order in which leaves are visited.
+pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
+    let mut closest = Closest { o: ray.origin.as_dvec3(), d: ray.dir.as_dvec3(), t_min: ray.t_min, best: None };
+    traverse(ctx, ray, &mut closest);
+    closest.best.map(|(hit, e1, e2)| Hit { normal: e1.cross(e2).normalize_or_zero(), ..hit })
 }
 
 /// Whether anything blocks `ray` between `t_min` and `t_max` (a shadow ray). Stops at the first hit.
 pub fn occluded(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
-    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
-    let mut blocked = false;
-    traverse(ctx, ray, |_, tri, t_max| {
-        blocked = moller_trumbore(o, d, ray.t_min, tri.f64, t_max).is_some();
-        (t_max, blocked)
-    });
-    blocked
+    let mut any = Blocked { o: ray.origin.as_dvec3(), d: ray.dir.as_dvec3(), t_min: ray.t_min, blocked: false };
+    traverse(ctx, ray, &mut any);
+    any.blocked
 }
