@@ -11,11 +11,17 @@
 //! [`MAX_LEAF_TRIANGLES`] triangles a leaf, serial (the crate's `parallel` feature is off), so the same triangles
 //! always give the same layout.
 //!
-//! **Traversal** ([`intersect`], [`occluded`]) reads every node and triangle from global memory,
-//! each word counted as a load of its region, as a TRaX kernel's would be. It reads a node's
-//! two children as one 16-word pair, tests both boxes at once (SIMD, one lane per plane) and
-//! visits the nearer first; a pushed child whose entry distance lies beyond the closest hit found
-//! by the time it is popped is skipped without being read again.
+//! **Traversal** ([`intersect`], [`occluded`]) reads every node and triangle it uses from global
+//! memory, each word counted as a load of its region, as a TRaX kernel's would be. From an
+//! interior node it reads the node pair of its children and, for each child that is itself
+//! interior, that child's pair too, and tests the (up to) four boxes one level further down at
+//! once (SIMD, one lane per box): two levels a step, as a four-wide BVH would, on TRaX's two-wide
+//! format. The boxes the ray meets are pushed nearest on top; a popped node whose entry distance
+//! lies beyond the closest hit found by then is skipped without being read again. "Nodes
+//! visited" counts the nodes read (8 words each).
+//!
+//! The records come from [`Decoded`], a copy made when a run starts; the loads are counted all
+//! the same.
 
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
@@ -34,6 +40,9 @@ pub const TRIANGLE_WORDS: usize = 11;
 pub const MAX_LEAF_TRIANGLES: u32 = 2;
 /// The deepest BVH the traversal stack can hold.
 pub const MAX_DEPTH: usize = 64;
+/// Entries of the traversal stack: a step pops one node and pushes up to four (its
+/// grandchildren), and descends two levels.
+const STACK_ENTRIES: usize = 2 * MAX_DEPTH + 8;
 
 /// A flattened node, before addresses are known.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -225,6 +234,60 @@ impl Pair {
     }
 }
 
+/// The grandchildren of a node, for a four-wide slab test: for each of the node's two
+/// children (lanes 0-1 and 2-3), the child's own two children if it is an interior node,
+/// else the child itself (a leaf) in the first of its lanes. Boxes grown as in [`Pair`],
+/// one lane a box: `lo[axis]`, `hi[axis]`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Quad {
+    lo: [Vec4; 3],
+    hi: [Vec4; 3],
+    /// Words 6 and 7 of the node in each lane.
+    entries: [(u32, u32); 4],
+    /// Bit `k` set if lane `k` holds a node.
+    valid: u32,
+    /// Node pairs read to make it (16 words each): the children, and each expanded child's.
+    pairs_read: u32,
+}
+
+impl Quad {
+    /// The quad of the node whose children are the pair `first`, if that pair is in `pairs`.
+    fn new(pairs: &[Pair], first: usize) -> Option<Self> {
+        let pair = pairs.get(first)?;
+        let mut q = Quad { pairs_read: 1, ..Quad::default() };
+        let mut lo = [[0.0f32; 4]; 3];
+        let mut hi = [[0.0f32; 4]; 3];
+        for (i, &(w6, w7)) in pair.children.iter().enumerate() {
+            let lanes = 2 * i..2 * i + 2;
+            match pairs.get(w7 as usize).filter(|_| w6 == INTERIOR) {
+                Some(inner) => {
+                    for (lane, j) in lanes.zip(0..2) {
+                        for k in 0..3 {
+                            lo[k][lane] = inner.planes[k][2 * j];
+                            hi[k][lane] = inner.planes[k][2 * j + 1];
+                        }
+                        q.entries[lane] = inner.children[j];
+                        q.valid |= 1 << lane;
+                    }
+                    q.pairs_read += 1;
+                }
+                None => {
+                    let lane = 2 * i;
+                    for k in 0..3 {
+                        lo[k][lane] = pair.planes[k][2 * i];
+                        hi[k][lane] = pair.planes[k][2 * i + 1];
+                    }
+                    q.entries[lane] = (w6, w7);
+                    q.valid |= 1 << lane;
+                }
+            }
+        }
+        q.lo = lo.map(Vec4::from_array);
+        q.hi = hi.map(Vec4::from_array);
+        Some(q)
+    }
+}
+
 /// One triangle (11 words) as the triangle test uses them: its f32 corners (for the normal),
 /// the f64 corner and edges (for [`moller_trumbore`]), its id (word 9) and material (word 10).
 #[derive(Clone, Copy, Debug)]
@@ -258,8 +321,8 @@ impl Tri {
 pub struct Decoded {
     /// Header word 8: the address of node 0.
     start: i64,
-    /// Entry `k`: nodes `k` and `k + 1` (every node that has a successor in the region).
-    pairs: Box<[Pair]>,
+    /// Entry `k`: the quad of the node whose children are nodes `k` and `k + 1`.
+    quads: Box<[Quad]>,
     /// Node 0's 8 words, and node 0 paired with itself for the slab test.
     root: Option<([u32; NODE_WORDS], Pair)>,
     /// The address of the first triangle of the triangle region.
@@ -284,7 +347,7 @@ impl Decoded {
         };
         let count = nodes.len() / NODE_WORDS;
         let node = |k: usize| -> &[u32] { &nodes[k * NODE_WORDS..(k + 1) * NODE_WORDS] };
-        let pairs = (0..count.saturating_sub(1))
+        let pairs: Vec<Pair> = (0..count.saturating_sub(1))
             .map(|k| {
                 let mut w = [0u32; 2 * NODE_WORDS];
                 w[..NODE_WORDS].copy_from_slice(node(k));
@@ -292,6 +355,7 @@ impl Decoded {
                 Pair::from_words(&w)
             })
             .collect();
+        let quads = (0..pairs.len()).map(|k| Quad::new(&pairs, k).expect("k is a pair")).collect();
         let root = (count > 0).then(|| {
             let mut both = [0u32; 2 * NODE_WORDS];
             both[..NODE_WORDS].copy_from_slice(node(0));
@@ -302,7 +366,7 @@ impl Decoded {
         let tri_words = read(words(tri_region));
         let triangles =
             tri_words.chunks_exact(TRIANGLE_WORDS).map(|w| Tri::from_words(w.try_into().expect("11 words"))).collect();
-        Decoded { start, pairs, root, triangles_start: tri_region.map_or(0, |r| r.start as i64), triangles }
+        Decoded { start, quads, root, triangles_start: tri_region.map_or(0, |r| r.start as i64), triangles }
     }
 }
 
@@ -351,6 +415,34 @@ impl SlabRay {
     }
 }
 
+impl SlabRay {
+    /// [`SlabRay::enter_pair`] for the four boxes of `quad`: bit `k` of the mask for lane `k`,
+    /// and where the ray enters each box. Each box's numbers are those a pair test gives it.
+    #[inline(always)]
+    fn enter_quad<const NAN_POSSIBLE: bool>(&self, quad: &Quad, t_max: f32) -> (u32, Vec4) {
+        let axis = |k: usize| {
+            let (o, inv, zero_dir) = self.axes[k];
+            let t0 = (quad.lo[k] - o) * inv;
+            let t1 = (quad.hi[k] - o) * inv;
+            // as in `enter_pair`: a near plane's NaN stands for -inf, a far one's for +inf
+            let (t0, t1) = if NAN_POSSIBLE {
+                (
+                    Vec4::select(t0.is_nan_mask(), zero_dir.xxxx(), t0),
+                    Vec4::select(t1.is_nan_mask(), zero_dir.yyyy(), t1),
+                )
+            } else {
+                (t0, t1)
+            };
+            (t0.min(t1), t0.max(t1))
+        };
+        let ((near_x, far_x), (near_y, far_y), (near_z, far_z)) = (axis(0), axis(1), axis(2));
+        let near = near_x.max(near_y).max(near_z);
+        let far = far_x.min(far_y).min(far_z) * SLAB_SLACK;
+        let hit = near.cmple(far) & far.cmpge(self.t_min) & near.cmple(Vec4::splat(t_max));
+        (hit.bitmask() & quad.valid, near)
+    }
+}
+
 /// Words read so far by one traversal, counted as loads when it ends.
 #[derive(Default)]
 struct Reads {
@@ -376,7 +468,7 @@ fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, on_triangle: &mut impl LeafV
     // The thread's stack, allocated once for all its rays rather than cleared for each.
     let mut stack = std::mem::take(&mut ctx.traversal_stack);
     if stack.is_empty() {
-        stack = vec![(0, 0, 0.0); MAX_DEPTH + 2].into_boxed_slice();
+        stack = vec![(0, 0, 0.0); STACK_ENTRIES].into_boxed_slice();
     }
     let slab = SlabRay::new(ray);
     if slab.nan_possible {
@@ -406,7 +498,7 @@ fn walk<const NAN_POSSIBLE: bool>(
     let start = decoded.start;
     let mut t_max = ray.t_max;
     // The root: from the copy, or from memory (which faults if it lies outside).
-    let mut spare;
+    let spare;
     let (root, root_pair) = match &decoded.root {
         Some((w, pair)) => {
             reads.node_words += NODE_WORDS as u64;
@@ -469,21 +561,60 @@ fn walk<const NAN_POSSIBLE: bool>(
             }
             continue;
         }
-        let pair = match decoded.pairs.get(first as usize) {
-            Some(p) => {
-                reads.node_words += 2 * NODE_WORDS as u64;
-                p
+        if let Some(quad) = decoded.quads.get(first as usize) {
+            // The node's grandchildren (or leaf children), four boxes in one test.
+            reads.node_words += 2 * NODE_WORDS as u64 * quad.pairs_read as u64;
+            reads.visited += 2 * quad.pairs_read as u64;
+            let (hits, near) = slab.enter_quad::<NAN_POSSIBLE>(quad, t_max);
+            if hits == 0 {
+                continue;
             }
-            None => match ctx.load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64) {
-                Some(w) => {
-                    spare = Pair::from_words(&w);
-                    &spare
+            if top + 4 > stack.len() {
+                ctx.fail_traversal(first);
+                return;
+            }
+            let near = near.to_array();
+            let entry = |lane: usize| (quad.entries[lane].0, quad.entries[lane].1, near[lane]);
+            let first_lane = hits.trailing_zeros() as usize;
+            if hits.is_power_of_two() {
+                stack[top] = entry(first_lane);
+                top += 1;
+                continue;
+            }
+            let rest = hits & (hits - 1);
+            if rest.is_power_of_two() {
+                // two: the nearer on top (the later lane on a tie, as the sort below does)
+                let (a, b) = (entry(first_lane), entry(rest.trailing_zeros() as usize));
+                let (below, above) = if a.2 < b.2 { (b, a) } else { (a, b) };
+                stack[top] = below;
+                stack[top + 1] = above;
+                top += 2;
+                continue;
+            }
+            // Several: pushed farthest first, so that the nearest is on top (insertion sort,
+            // ties in lane order).
+            let base = top;
+            let mut rest = hits;
+            while rest != 0 {
+                let e = entry(rest.trailing_zeros() as usize);
+                rest &= rest - 1;
+                let mut k = top;
+                while k > base && stack[k - 1].2 < e.2 {
+                    stack[k] = stack[k - 1];
+                    k -= 1;
                 }
-                None => return,
-            },
+                stack[k] = e;
+                top += 1;
+            }
+            continue;
+        }
+        // A pair the copy does not hold: read from memory (a bad address faults), one level.
+        let Some(w) = ctx.load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64) else {
+            return;
         };
+        let pair = Pair::from_words(&w);
         reads.visited += 2;
-        let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(pair, t_max);
+        let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(&pair, t_max);
         if hits == 0 {
             continue;
         }
@@ -492,14 +623,13 @@ fn walk<const NAN_POSSIBLE: bool>(
             return;
         }
         let [(a6, a7), (b6, b7)] = pair.children;
-        let a = (a6, a7, near.x);
-        let b = (b6, b7, near.z);
+        let (a, b) = ((a6, a7, near.x), (b6, b7, near.z));
+        let (far, near) = if near.z < near.x { (a, b) } else { (b, a) };
         match hits {
             1 => stack[top] = a,
             4 => stack[top] = b,
             // both: the farther child below the nearer one
             _ => {
-                let (far, near) = if near.z < near.x { (a, b) } else { (b, a) };
                 stack[top] = far;
                 top += 1;
                 stack[top] = near;
