@@ -323,8 +323,8 @@ pub struct Decoded {
     start: i64,
     /// Entry `k`: the quad of the node whose children are nodes `k` and `k + 1`.
     quads: Box<[Quad]>,
-    /// Node 0's 8 words, and node 0 paired with itself for the slab test.
-    root: Option<([u32; NODE_WORDS], Pair)>,
+    /// Node 0's 8 words.
+    root: Option<[u32; NODE_WORDS]>,
     /// The address of the first triangle of the triangle region.
     triangles_start: i64,
     triangles: Box<[Tri]>,
@@ -356,12 +356,7 @@ impl Decoded {
             })
             .collect();
         let quads = (0..pairs.len()).map(|k| Quad::new(&pairs, k).expect("k is a pair")).collect();
-        let root = (count > 0).then(|| {
-            let mut both = [0u32; 2 * NODE_WORDS];
-            both[..NODE_WORDS].copy_from_slice(node(0));
-            both[NODE_WORDS..].copy_from_slice(node(0));
-            (both[..NODE_WORDS].try_into().expect("8 words"), Pair::from_words(&both))
-        });
+        let root = (count > 0).then(|| node(0).try_into().expect("8 words"));
         let tri_region = regions.get(RegionKind::Triangles);
         let tri_words = read(words(tri_region));
         let triangles =
@@ -498,27 +493,19 @@ fn walk<const NAN_POSSIBLE: bool>(
     let start = decoded.start;
     let mut t_max = ray.t_max;
     // The root: from the copy, or from memory (which faults if it lies outside).
-    let spare;
-    let (root, root_pair) = match &decoded.root {
-        Some((w, pair)) => {
+    // The root's words 6 and 7. Its box is not tested: every box below lies inside it, so a ray
+    // that misses it misses them all, and the answer is the same.
+    let root = match &decoded.root {
+        Some(w) => {
             reads.node_words += NODE_WORDS as u64;
-            (*w, pair)
+            *w
         }
         None => match ctx.load_record::<NODE_WORDS>(start) {
-            Some(w) => {
-                let mut both = [0u32; 2 * NODE_WORDS];
-                both[..NODE_WORDS].copy_from_slice(&w);
-                both[NODE_WORDS..].copy_from_slice(&w);
-                spare = Pair::from_words(&both);
-                (w, &spare)
-            }
+            Some(w) => w,
             None => return,
         },
     };
     reads.visited += 1;
-    if slab.enter_pair::<NAN_POSSIBLE>(root_pair, t_max).0 & 1 == 0 {
-        return;
-    }
     // Nodes still to visit: words 6 and 7, and where the ray enters the node's box; the nearest
     // on top.
     stack[0] = (root[6], root[7], f32::NEG_INFINITY);
