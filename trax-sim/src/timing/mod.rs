@@ -4,11 +4,13 @@
 //! - [`config`]: the machine, read from a simtrax config file (`default.config` built in);
 //! - [`cache`]: the L1 and L2 data caches (direct-mapped, word-interleaved banks, write-around
 //!   stores, hit-under-miss) and DRAM at a fixed latency;
+//! - [`trace`]: what a timed run records of each pixel (its accesses and operations);
 //! - [`report`]: the simtrax-style report of the numbers.
 
 pub mod cache;
 pub mod config;
 pub mod report;
+pub mod trace;
 
 use serde::Serialize;
 

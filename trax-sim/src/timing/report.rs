@@ -128,6 +128,17 @@ impl OpClass {
         all
     };
 
+    /// The row's position in [`OpClass::ALL`].
+    pub const fn index(self) -> usize {
+        match self {
+            OpClass::Unit(u) => u as usize,
+            OpClass::Load => UnitClass::COUNT,
+            OpClass::Store => UnitClass::COUNT + 1,
+            OpClass::Atomic => UnitClass::COUNT + 2,
+            OpClass::Other => UnitClass::COUNT + 3,
+        }
+    }
+
     /// The row's name, as a simtrax user knows it.
     pub fn name(self) -> &'static str {
         match self {
@@ -363,12 +374,6 @@ pub fn utilization_percent(ops: u64, width: u32, cycles: u64, num_tms: u32) -> f
     ratio(100.0 * ops as f64, width as f64 * cycles as f64 * num_tms as f64)
 }
 
-/// Hits over accesses, as simtrax's `L1/L2 hit rate:` lines print it (a fraction, not a
-/// percentage); 0 when there were no accesses.
-pub fn hit_rate(stats: &CacheStats) -> f64 {
-    ratio(stats.hits as f64, stats.accesses as f64)
-}
-
 /// The name simtrax's `Module Utilization` table gives a unit class (`ReadConfig.cc`).
 pub fn module_name(unit: UnitClass) -> &'static str {
     match unit {
@@ -428,8 +433,8 @@ impl TimingReport {
             halted_percent: percent(self.issue.halted, tc),
             nop_other_percent: percent(self.issue.nop_other, tc),
             utilization_percent: utilization,
-            l1_hit_rate: hit_rate(&self.l1),
-            l2_hit_rates: self.l2.iter().map(hit_rate).collect(),
+            l1_hit_rate: self.l1.hit_rate(),
+            l2_hit_rates: self.l2.iter().map(CacheStats::hit_rate).collect(),
             l1_to_register_gbs: self.gbs(self.l1.accesses.saturating_mul(WORD_BYTES)),
             l2_to_l1_gbs: self
                 .gbs(self.l1.bus_transfers.saturating_mul(WORD_BYTES).saturating_mul(self.l1_line_words as u64)),
@@ -678,6 +683,7 @@ mod tests {
         assert_eq!(&names[UnitClass::COUNT..], ["LOAD", "STORE", "ATOMIC_INC", "OTHER"]);
         let mut c = OpCounts::default();
         for (k, class) in OpClass::ALL.into_iter().enumerate() {
+            assert_eq!(class.index(), k);
             c.add(class, k as u64 + 1);
             assert_eq!(c.get(class), k as u64 + 1);
         }
