@@ -32,6 +32,7 @@ use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Trian
 use crate::context::ThreadContext;
 use crate::memory::RegionKind;
 use crate::ray::{Hit, Ray};
+use crate::timing::trace::{Routine, Trace};
 
 pub const NODE_WORDS: usize = 8;
 pub const TRIANGLE_WORDS: usize = 11;
@@ -248,13 +249,16 @@ struct Quad {
     valid: u32,
     /// Node pairs read to make it (16 words each): the children, and each expanded child's.
     pairs_read: u32,
+    /// Which pairs those expanded children's are (`u32::MAX`: a leaf child, none read), for a
+    /// timed run's trace.
+    expanded: [u32; 2],
 }
 
 impl Quad {
     /// The quad of the node whose children are the pair `first`, if that pair is in `pairs`.
     fn new(pairs: &[Pair], first: usize) -> Option<Self> {
         let pair = pairs.get(first)?;
-        let mut q = Quad { pairs_read: 1, ..Quad::default() };
+        let mut q = Quad { pairs_read: 1, expanded: [u32::MAX; 2], ..Quad::default() };
         let mut lo = [[0.0f32; 4]; 3];
         let mut hi = [[0.0f32; 4]; 3];
         for (i, &(w6, w7)) in pair.children.iter().enumerate() {
@@ -270,6 +274,7 @@ impl Quad {
                         q.valid |= 1 << lane;
                     }
                     q.pairs_read += 1;
+                    q.expanded[i] = w7;
                 }
                 None => {
                     let lane = 2 * i;
@@ -455,8 +460,11 @@ struct Reads {
 /// both boxes are tested before descending. The children the ray meets are pushed with their
 /// entry distances, the nearer on top; a popped node whose entry lies beyond the closest hit
 /// found by then is skipped, and a popped leaf has its triangles tested.
+///
+/// `TRACED` (a timed run) also records the reads and operations in the pixel's trace: header
+/// word 8, the root at `start`, pairs at `start + 8·first`, triangles at their address.
 #[inline(always)]
-fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, on_triangle: &mut impl LeafVisitor) {
+fn traverse<const TRACED: bool>(ctx: &mut ThreadContext<'_>, ray: &Ray, on_triangle: &mut impl LeafVisitor) {
     ctx.stats.rays.add(ray.kind);
     let decoded = ctx.decoded();
     let mut reads = Reads::default();
@@ -466,10 +474,14 @@ fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, on_triangle: &mut impl LeafV
         stack = vec![(0, 0, 0.0); STACK_ENTRIES].into_boxed_slice();
     }
     let slab = SlabRay::new(ray);
+    note::<TRACED>(ctx, |t| {
+        t.load(crate::layout::header::START_SCENE as u32, 1);
+        t.routine(Routine::RaySetup);
+    });
     if slab.nan_possible {
-        walk::<true>(ctx, decoded, ray, &slab, &mut stack, &mut reads, on_triangle);
+        walk::<true, TRACED>(ctx, decoded, ray, &slab, &mut stack, &mut reads, on_triangle);
     } else {
-        walk::<false>(ctx, decoded, ray, &slab, &mut stack, &mut reads, on_triangle);
+        walk::<false, TRACED>(ctx, decoded, ray, &slab, &mut stack, &mut reads, on_triangle);
     }
     ctx.traversal_stack = stack;
     let loads = &mut ctx.stats.loads.0;
@@ -480,8 +492,16 @@ fn traverse(ctx: &mut ThreadContext<'_>, ray: &Ray, on_triangle: &mut impl LeafV
     ctx.stats.triangle_tests += reads.tests;
 }
 
+/// In a traced walk (a timed run), records into the pixel's trace; nothing otherwise.
 #[inline(always)]
-fn walk<const NAN_POSSIBLE: bool>(
+fn note<const TRACED: bool>(ctx: &mut ThreadContext<'_>, record: impl FnOnce(&mut Trace)) {
+    if TRACED && let Some(t) = ctx.trace.as_deref_mut() {
+        record(t);
+    }
+}
+
+#[inline(always)]
+fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
     ctx: &mut ThreadContext<'_>,
     decoded: &Decoded,
     ray: &Ray,
@@ -498,6 +518,7 @@ fn walk<const NAN_POSSIBLE: bool>(
     let root = match &decoded.root {
         Some(w) => {
             reads.node_words += NODE_WORDS as u64;
+            note::<TRACED>(ctx, |t| t.load(start as u32, NODE_WORDS as u32));
             *w
         }
         None => match ctx.load_record::<NODE_WORDS>(start) {
@@ -513,6 +534,7 @@ fn walk<const NAN_POSSIBLE: bool>(
     let mut spare_tri;
     while top > 0 {
         top -= 1;
+        note::<TRACED>(ctx, |t| t.routine(Routine::TraversalPop));
         let (count, first, near) = stack[top];
         if near > t_max {
             continue;
@@ -528,6 +550,7 @@ fn walk<const NAN_POSSIBLE: bool>(
                 let addr = first.wrapping_add(TRIANGLE_WORDS as u32 * k);
                 let tri = if in_copy {
                     reads.triangle_words += TRIANGLE_WORDS as u64;
+                    note::<TRACED>(ctx, |t| t.load(addr, TRIANGLE_WORDS as u32));
                     &decoded.triangles[slot as usize / TRIANGLE_WORDS + k as usize]
                 } else {
                     let at = first as i64 + TRIANGLE_WORDS as i64 * k as i64;
@@ -540,6 +563,7 @@ fn walk<const NAN_POSSIBLE: bool>(
                     }
                 };
                 reads.tests += 1;
+                note::<TRACED>(ctx, |t| t.routine(Routine::TriangleTest));
                 let (t, stop) = on_triangle.triangle(addr, tri, t_max);
                 t_max = t;
                 if stop {
@@ -552,10 +576,19 @@ fn walk<const NAN_POSSIBLE: bool>(
             // The node's grandchildren (or leaf children), four boxes in one test.
             reads.node_words += 2 * NODE_WORDS as u64 * quad.pairs_read as u64;
             reads.visited += 2 * quad.pairs_read as u64;
+            note::<TRACED>(ctx, |t| {
+                let at = |pair: u32| (start + NODE_WORDS as i64 * pair as i64) as u32;
+                t.load(at(first), 2 * NODE_WORDS as u32);
+                for &pair in quad.expanded.iter().filter(|&&p| p != u32::MAX) {
+                    t.load(at(pair), 2 * NODE_WORDS as u32);
+                }
+                (0..quad.valid.count_ones()).for_each(|_| t.routine(Routine::BoxTest));
+            });
             let (hits, near) = slab.enter_quad::<NAN_POSSIBLE>(quad, t_max);
             if hits == 0 {
                 continue;
             }
+            note::<TRACED>(ctx, |t| pushed(t, hits.count_ones()));
             if top + 4 > stack.len() {
                 ctx.fail_traversal(first);
                 return;
@@ -601,10 +634,12 @@ fn walk<const NAN_POSSIBLE: bool>(
         };
         let pair = Pair::from_words(&w);
         reads.visited += 2;
+        note::<TRACED>(ctx, |t| (0..2).for_each(|_| t.routine(Routine::BoxTest)));
         let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(&pair, t_max);
         if hits == 0 {
             continue;
         }
+        note::<TRACED>(ctx, |t| pushed(t, hits.count_ones()));
         if top + 2 > stack.len() {
             ctx.fail_traversal(first);
             return;
@@ -624,6 +659,12 @@ fn walk<const NAN_POSSIBLE: bool>(
         }
         top += 1;
     }
+}
+
+/// `n` children the ray meets, ordered nearest first and pushed.
+fn pushed(t: &mut Trace, n: u32) {
+    (0..n * n.saturating_sub(1) / 2).for_each(|_| t.routine(Routine::ChildOrder));
+    (0..n).for_each(|_| t.routine(Routine::TraversalPush));
 }
 
 /// What a traversal does with each triangle of each leaf it reaches.
@@ -687,14 +728,44 @@ impl LeafVisitor for Blocked {
 /// The closest hit along `ray`, or `None`. Ties in `t` go to the lower triangle index, so the
 /// answer does not depend on the order in which leaves are visited.
 pub fn intersect(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
-    let mut closest = Closest { o: ray.origin.as_dvec3(), d: ray.dir.as_dvec3(), t_min: ray.t_min, best: None };
-    traverse(ctx, ray, &mut closest);
-    closest.best.map(|(hit, e1, e2)| Hit { normal: e1.cross(e2).normalize_or_zero(), ..hit })
+    if ctx.trace.is_some() {
+        return intersect_traced(ctx, ray);
+    }
+    closest_hit::<false>(ctx, ray)
 }
 
 /// Whether anything blocks `ray` between `t_min` and `t_max` (a shadow ray). Stops at the first hit.
 pub fn occluded(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
+    if ctx.trace.is_some() {
+        return occluded_traced(ctx, ray);
+    }
+    any_hit::<false>(ctx, ray)
+}
+
+// A timed run's traversals, out of line: the untimed ones above stay the code they were.
+#[inline(never)]
+fn intersect_traced(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
+    closest_hit::<true>(ctx, ray)
+}
+
+#[inline(never)]
+fn occluded_traced(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
+    any_hit::<true>(ctx, ray)
+}
+
+#[inline(always)]
+fn closest_hit<const TRACED: bool>(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Option<Hit> {
+    let mut closest = Closest { o: ray.origin.as_dvec3(), d: ray.dir.as_dvec3(), t_min: ray.t_min, best: None };
+    traverse::<TRACED>(ctx, ray, &mut closest);
+    if closest.best.is_some() {
+        note::<TRACED>(ctx, |t| t.routine(Routine::HitNormal));
+    }
+    closest.best.map(|(hit, e1, e2)| Hit { normal: e1.cross(e2).normalize_or_zero(), ..hit })
+}
+
+#[inline(always)]
+fn any_hit<const TRACED: bool>(ctx: &mut ThreadContext<'_>, ray: &Ray) -> bool {
     let mut any = Blocked { o: ray.origin.as_dvec3(), d: ray.dir.as_dvec3(), t_min: ray.t_min, blocked: false };
-    traverse(ctx, ray, &mut any);
+    traverse::<TRACED>(ctx, ray, &mut any);
     any.blocked
 }

@@ -7,6 +7,11 @@
 //!
 //! An access outside memory does not panic: it records a [`MemoryFault`] (the first one a
 //! pixel makes), returns 0, and the runner stops the render with that error.
+//!
+//! In a timed run ([`crate::runner::run_timed`]) the context also keeps a
+//! [`Trace`](crate::timing::trace::Trace) of the pixel: every global access in program order
+//! and the operations of the intrinsics and of the views' routines, for the timing model. The
+//! kernel's own arithmetic is not seen (see [`crate::timing::trace`]).
 
 use std::fmt::Write as _;
 
@@ -20,6 +25,8 @@ use crate::memory::{AccessKind, MemoryFault, Region, RegionKind};
 use crate::ray::{Hit, Ray, RayKind};
 use crate::rng::TraxRng;
 use crate::stats::Stats;
+use crate::timing::report::OpClass;
+use crate::timing::trace::{Routine, Trace};
 
 /// A pixel: row `i` (0 at the bottom of the image), column `j`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -70,6 +77,8 @@ pub struct ThreadContext<'m> {
     pub(crate) output: String,
     /// The BVH traversal's stack: nodes still to visit, with where the ray enters them.
     pub(crate) traversal_stack: Box<[(u32, u32, f32)]>,
+    /// The pixel's accesses and operations, in a timed run only.
+    pub(crate) trace: Option<Box<Trace>>,
 }
 
 impl<'m> ThreadContext<'m> {
@@ -92,6 +101,28 @@ impl<'m> ThreadContext<'m> {
             fault: None,
             output: String::new(),
             traversal_stack: Box::default(),
+            trace: None,
+        }
+    }
+
+    /// Records this pixel's accesses and operations from now on (a timed run).
+    pub(crate) fn start_trace(&mut self) {
+        self.trace = Some(Box::default());
+    }
+
+    /// Counts one call of `routine` in a timed run.
+    #[inline]
+    pub(crate) fn routine(&mut self, routine: Routine) {
+        if let Some(t) = self.trace.as_deref_mut() {
+            t.routine(routine);
+        }
+    }
+
+    /// Counts `n` operations of `class` in a timed run.
+    #[inline]
+    fn op(&mut self, class: OpClass, n: u64) {
+        if let Some(t) = self.trace.as_deref_mut() {
+            t.op(class, n);
         }
     }
 
@@ -134,6 +165,9 @@ impl<'m> ThreadContext<'m> {
         match self.machine.memory().get(addr) {
             Some(w) => {
                 self.stats.loads.0[self.machine.regions().kind_index(addr as u32)] += 1;
+                if let Some(t) = self.trace.as_deref_mut() {
+                    t.load(addr as u32, 1);
+                }
                 w
             }
             None => {
@@ -158,6 +192,9 @@ impl<'m> ThreadContext<'m> {
         }
         self.machine.memory().set(addr, value);
         self.stats.stores.0[kind] += 1;
+        if let Some(t) = self.trace.as_deref_mut() {
+            t.store(at, 1);
+        }
     }
 
     #[cold]
@@ -183,6 +220,9 @@ impl<'m> ThreadContext<'m> {
                     self.stats.loads.0[first] += N as u64;
                 } else {
                     self.count_loads_word_by_word(addr as u32, N as u32);
+                }
+                if let Some(t) = self.trace.as_deref_mut() {
+                    t.load(addr as u32, N as u32);
                 }
                 Some(words)
             }
@@ -245,6 +285,7 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     pub fn trax_rand(&mut self) -> f32 {
         self.stats.trax_rand_calls += 1;
+        self.op(OpClass::Unit(crate::timing::UnitClass::FpAdd), 1);
         self.rng.next_f32()
     }
 
@@ -262,26 +303,35 @@ impl<'m> ThreadContext<'m> {
     /// runner's pixel loop.
     pub fn atomicinc(&mut self, reg: i32) -> i32 {
         self.stats.atomic_ops += 1;
+        self.op(OpClass::Atomic, 1);
         self.machine.globals().inc(reg)
     }
 
     /// Returns the old value of global register `reg`, then subtracts 1.
     pub fn atomicdec(&mut self, reg: i32) -> i32 {
         self.stats.atomic_ops += 1;
+        self.op(OpClass::Atomic, 1);
         self.machine.globals().dec(reg)
     }
 
     pub fn global_reg_read(&mut self, reg: i32) -> i32 {
         self.stats.atomic_ops += 1;
+        self.op(OpClass::Atomic, 1);
         self.machine.globals().read(reg)
     }
 
     pub fn global_reg_set(&mut self, reg: i32, value: i32) {
         self.stats.atomic_ops += 1;
+        self.op(OpClass::Atomic, 1);
         self.machine.globals().set(reg, value)
     }
 
     /// `trax_getid(1)`: thread index inside its TM; `2`: TM (core) id; `3`: L2 id.
+    ///
+    /// The answer is the thread of the runner's fixed assignment (pixel `p` on thread
+    /// `p mod T`, see [`crate::runner::hardware_thread`]), in a timed run too: there the pixels
+    /// are shaded before the timing model decides which simulated thread replays them, so the
+    /// model's thread may differ (it does not count this call either).
     pub fn trax_getid(&self, n: i32) -> i32 {
         match n {
             1 => self.hw.thread as i32,
@@ -295,6 +345,7 @@ impl<'m> ThreadContext<'m> {
     /// and pixel, in pixel order. Use with `format_args!`, or the [`trax_printf!`](crate::trax_printf) macro.
     pub fn printf(&mut self, args: std::fmt::Arguments<'_>) {
         self.stats.printf_calls += 1;
+        self.op(OpClass::Unit(crate::timing::UnitClass::Debug), 1);
         let _ = write!(
             self.output,
             "<Thread: {}.{} pixel ({}, {})> {}",
@@ -373,6 +424,7 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     pub fn material(&mut self, id: u32) -> Material {
         let base = self.material_base(id);
+        self.routine(Routine::RecordAddress);
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
         // words 0-9: illum, ka, kd, ks
         let w = self.load_record::<10>(base as i64).unwrap_or([0; 10]);
@@ -396,6 +448,7 @@ impl<'m> ThreadContext<'m> {
     /// Material `id`'s emission alone: [`Material::emission`] in 4 loads rather than 16.
     #[inline]
     pub fn material_emission(&mut self, id: u32) -> Vec3 {
+        self.routine(Routine::RecordAddress);
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
         self.vec3_at(emission, 0)
     }
@@ -403,6 +456,7 @@ impl<'m> ThreadContext<'m> {
     /// The address of material `id`'s 25 words (a header load).
     #[inline]
     fn material_base(&mut self, id: u32) -> i32 {
+        self.routine(Routine::RecordAddress);
         self.loadi(0, header::START_MATLS) + (layout::MATERIAL_WORDS as i32) * id as i32
     }
 
@@ -470,6 +524,7 @@ impl CameraView<'_, '_> {
     pub fn make_ray(self, x: f32, y: f32) -> Ray {
         let ctx = self.ctx;
         ctx.stats.samples += 1;
+        ctx.routine(Routine::CameraRay);
         let eye = ctx.vec3_at(self.base, camera::EYE);
         let gaze = ctx.vec3_at(self.base, camera::GAZE);
         let u = ctx.vec3_at(self.base, camera::U);
@@ -513,6 +568,7 @@ impl ImageView<'_, '_> {
     #[inline]
     pub fn set(self, i: u32, j: u32, color: Vec3) {
         let ctx = self.ctx;
+        ctx.routine(Routine::ImageAddress);
         let fb = ctx.loadi(0, header::START_FB);
         let width = ctx.loadi(0, header::XRES);
         let at = fb + 3 * (i as i32 * width + j as i32);

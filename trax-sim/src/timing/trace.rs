@@ -40,15 +40,17 @@ pub enum Routine {
     CameraRay,
     /// The start of a traversal (`bvh().intersect`, `bvh().occluded`): the ray's reciprocal
     /// direction (3 divides) and the stack pointer. (Header word 8 and the root node's 8 words
-    /// are counted as loads.)
+    /// are counted as loads; the root's box is not tested, every box below lies inside it.)
     RaySetup,
     /// One ray-box slab test: per axis two subtractions and two multiplies for the plane
     /// distances and a min and a max; the entry is the max of the three nears and `t_min`, the
     /// exit the min of the three fars and `t_max` (6 more min/max); a compare and a branch.
+    /// A traversal step tests up to four boxes: a node's grandchildren, or a leaf child's own
+    /// box (the 16-word pairs it reads are counted as loads).
     BoxTest,
-    /// After the two boxes of a node pair are tested: which child is nearer (a compare and a
-    /// branch).
-    PairOrder,
+    /// Ordering the children a ray meets, nearest first: a compare and a branch for each two of
+    /// them (what an insertion sort of up to four needs at most; none for one child).
+    ChildOrder,
     /// One turn of the traversal loop: the loop test, the pop (a decrement and the 3 words of
     /// the entry from the thread's stack, which is local store: `OTHER`), the test of the
     /// entry distance against the closest hit, the leaf-or-interior branch.
@@ -122,7 +124,7 @@ const MIXES: [OpMix; Routine::COUNT] = [
     OpMix::of(&[(FPDIV, 3), (INTADD, 1)]),
     // BoxTest
     OpMix::of(&[(FPADD, 6), (FPMUL, 6), (FPMIN, 12), (FPCMP, 1), (BLT, 1)]),
-    // PairOrder
+    // ChildOrder
     OpMix::of(&[(FPCMP, 1), (BLT, 1)]),
     // TraversalPop
     OpMix::of(&[(INTADD, 1), (BLT, 3), (FPCMP, 1), (OTHER, 3)]),
@@ -155,7 +157,7 @@ impl Routine {
         Routine::CameraRay,
         Routine::RaySetup,
         Routine::BoxTest,
-        Routine::PairOrder,
+        Routine::ChildOrder,
         Routine::TraversalPop,
         Routine::TraversalPush,
         Routine::TriangleTest,
