@@ -5,10 +5,12 @@
 //! - [`cache`]: the L1 and L2 data caches (direct-mapped, word-interleaved banks, write-around
 //!   stores, hit-under-miss) and DRAM at a fixed latency;
 //! - [`trace`]: what a timed run records of each pixel (its accesses and operations);
+//! - [`model`]: the replay of those traces on the simulated threads, TMs and caches;
 //! - [`report`]: the simtrax-style report of the numbers.
 
 pub mod cache;
 pub mod config;
+pub mod model;
 pub mod report;
 pub mod trace;
 
