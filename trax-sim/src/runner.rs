@@ -7,6 +7,11 @@
 //! (rayon), in blocks; each pixel draws its random numbers from its own `(seed, pixel)` stream
 //! and its statistics are summed in pixel order, so the framebuffer and the report are the
 //! same at any host thread count.
+//!
+//! A timed run ([`run_timed`]) shades the same pixels the same way, recording each one's
+//! [`Trace`], and replays the traces in pixel order on a [`TimingModel`]: the framebuffer and
+//! the statistics are those of an untimed run, and the model's numbers too are the same at any
+//! host thread count.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -16,6 +21,8 @@ use rayon::prelude::*;
 use crate::context::{HardwareThread, KernelFault, Pixel, ThreadContext};
 use crate::machine::Machine;
 use crate::stats::Stats;
+use crate::timing::model::TimingModel;
+use crate::timing::trace::Trace;
 
 /// A kernel shades one pixel: the body of the lecture's "for each pixel (i, j)".
 ///
@@ -184,11 +191,7 @@ pub fn run_blocks(
     cancel: &AtomicBool,
     selected: Option<&[bool]>,
 ) -> Result<PartialRun, RunError> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = options.threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build().map_err(|e| RunError::ThreadPool(e.to_string()))?;
+    let pool = thread_pool(options)?;
     let host_threads = pool.current_num_threads();
     let decoded = crate::bvh::Decoded::new(machine);
 
@@ -238,11 +241,7 @@ pub fn run_blocks(
                     let range = local * BLOCK..((local + 1) * BLOCK).min(pixels);
                     let n = range.end - range.start;
                     for p in range {
-                        let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
-                        let hw = hardware_thread(machine, p);
-                        let mut ctx = ThreadContext::new(machine, &decoded, pixel, hw, options.seed, pass);
-                        kernel.shade_pass(&mut ctx, pixel, pass as usize);
-                        ctx.stats.pixels += (pass == 0) as u64;
+                        let ctx = shade_pixel(machine, &decoded, kernel, options.seed, pass, p, false);
                         stats.merge(&ctx.stats);
                         output.push_str(&ctx.output);
                         if let Some(fault) = ctx.fault {
@@ -287,8 +286,149 @@ pub fn run_blocks(
         stats.merge(&s);
         output.push_str(&o);
     }
-    // Each hardware thread's last atomicinc(0) found the queue empty.
-    machine.globals().set(0, (pixels + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
+    set_pixel_counter(machine);
     let done = finished.into_iter().map(AtomicBool::into_inner).collect();
     Ok(PartialRun { result: RunResult { stats, output, elapsed: start.elapsed(), host_threads }, done })
+}
+
+/// The pool of `options.threads` host threads (all cores if `None`).
+fn thread_pool(options: &RunOptions) -> Result<rayon::ThreadPool, RunError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.threads {
+        builder = builder.num_threads(n);
+    }
+    builder.build().map_err(|e| RunError::ThreadPool(e.to_string()))
+}
+
+/// Pass `pass` of `kernel` on pixel `p` (raster order), traced for the timing model if `traced`.
+fn shade_pixel<'m>(
+    machine: &'m Machine,
+    decoded: &'m crate::bvh::Decoded,
+    kernel: &dyn Kernel,
+    seed: u64,
+    pass: u64,
+    p: u64,
+    traced: bool,
+) -> ThreadContext<'m> {
+    let w = machine.width() as u64;
+    let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
+    let hw = hardware_thread(machine, p);
+    let mut ctx = ThreadContext::new(machine, decoded, pixel, hw, seed, pass);
+    if traced {
+        ctx.start_trace();
+    }
+    kernel.shade_pass(&mut ctx, pixel, pass as usize);
+    ctx.stats.pixels += (pass == 0) as u64;
+    ctx
+}
+
+/// Each hardware thread's last atomicinc(0) found the queue empty: global register 0 ends at
+/// `W·H + T`.
+fn set_pixel_counter(machine: &Machine) {
+    let pixels = machine.width() as u64 * machine.height() as u64;
+    machine.globals().set(0, (pixels + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
+}
+
+/// Pixels a chunk of a timed run: shaded in parallel, then replayed in pixel order. A trace
+/// holds about a thousand accesses a pixel and a sample, so the chunk bounds the memory the
+/// traces take (two chunks are alive at once: one replayed while the next is shaded).
+pub const TIMED_CHUNK: u64 = 256;
+
+/// One pixel of a timed run, shaded and waiting to be replayed.
+struct Shaded {
+    stats: Stats,
+    output: String,
+    fault: Option<KernelFault>,
+    trace: Box<Trace>,
+}
+
+/// [`run_cancellable`] with the timing model: every pixel is shaded with a [`Trace`], and the
+/// traces are replayed on `model` in pixel order, pass after pass (with a
+/// [`TimingModel::barrier`] between the passes of a kernel of several; the caches and the
+/// threads' clocks carry over). `model.report()` then gives the cycles.
+///
+/// The pixels of a chunk of [`TIMED_CHUNK`] are shaded in parallel while the chunk before is
+/// replayed, so the model sees the same traces in the same order at any host thread count; the
+/// framebuffer and the statistics are those of an untimed run. A fault stops the run with the
+/// first fault in pixel order; `cancel` stops it between chunks with [`RunError::Cancelled`].
+pub fn run_timed(
+    machine: &Machine,
+    kernel: &dyn Kernel,
+    options: &RunOptions,
+    model: &mut TimingModel,
+    progress: Option<&(dyn Fn(Progress) + Sync)>,
+    cancel: &AtomicBool,
+) -> Result<RunResult, RunError> {
+    let pool = thread_pool(options)?;
+    let host_threads = pool.current_num_threads();
+    let decoded = crate::bvh::Decoded::new(machine);
+    let pixels = machine.width() as u64 * machine.height() as u64;
+    let passes = kernel.passes().max(1) as u64;
+    let chunks = pixels.div_ceil(TIMED_CHUNK);
+    let start = Instant::now();
+    let mut stats = Stats::default();
+    let mut output = String::new();
+
+    let shade_chunk = |pass: u64, c: u64| -> Vec<Shaded> {
+        (c * TIMED_CHUNK..((c + 1) * TIMED_CHUNK).min(pixels))
+            .into_par_iter()
+            .map(|p| {
+                let mut ctx = shade_pixel(machine, &decoded, kernel, options.seed, pass, p, true);
+                Shaded {
+                    stats: std::mem::take(&mut ctx.stats),
+                    output: std::mem::take(&mut ctx.output),
+                    fault: ctx.fault.take(),
+                    trace: ctx.trace.take().unwrap_or_default(),
+                }
+            })
+            .collect()
+    };
+    // The pixels of a chunk, in pixel order: their counts, their output, their traces.
+    let replay = |shaded: Vec<Shaded>, model: &mut TimingModel, stats: &mut Stats, output: &mut String| {
+        for s in shaded {
+            stats.merge(&s.stats);
+            output.push_str(&s.output);
+            if let Some(fault) = s.fault {
+                return Err(fault);
+            }
+            model.replay(&s.trace);
+        }
+        Ok(())
+    };
+
+    let mut done = 0;
+    for pass in 0..passes {
+        if pass > 0 {
+            model.barrier();
+        }
+        let mut pending: Option<Vec<Shaded>> = None;
+        for c in 0..=chunks {
+            if c < chunks && cancel.load(Ordering::Relaxed) {
+                return Err(RunError::Cancelled);
+            }
+            let (replayed, next) = pool.install(|| {
+                rayon::join(
+                    || pending.take().map(|shaded| replay(shaded, model, &mut stats, &mut output)),
+                    || (c < chunks).then(|| shade_chunk(pass, c)),
+                )
+            });
+            if let Some(Err(fault)) = replayed {
+                return Err(RunError::Fault(fault));
+            }
+            if c > 0 {
+                done += ((c * TIMED_CHUNK).min(pixels)) - (c - 1) * TIMED_CHUNK;
+                if let Some(report) = progress {
+                    report(Progress {
+                        pixels_done: done,
+                        pixels_total: pixels * passes,
+                        rays: stats.rays.total(),
+                        elapsed: start.elapsed(),
+                    });
+                }
+            }
+            pending = next;
+        }
+    }
+    set_pixel_counter(machine);
+    Ok(RunResult { stats, output, elapsed: start.elapsed(), host_threads })
 }
