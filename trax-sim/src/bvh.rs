@@ -495,7 +495,7 @@ fn traverse<const TRACED: bool>(ctx: &mut ThreadContext<'_>, ray: &Ray, on_trian
 /// In a traced walk (a timed run), records into the pixel's trace; nothing otherwise.
 #[inline(always)]
 fn note<const TRACED: bool>(ctx: &mut ThreadContext<'_>, record: impl FnOnce(&mut Trace)) {
-    if TRACED && let Some(t) = ctx.trace.as_deref_mut() {
+    if TRACED && let Some(t) = ctx.trace_mut() {
         record(t);
     }
 }

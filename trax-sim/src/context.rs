@@ -12,6 +12,13 @@
 //! [`Trace`](crate::timing::trace::Trace) of the pixel: every global access in program order
 //! and the operations of the intrinsics and of the views' routines, for the timing model. The
 //! kernel's own arithmetic is not seen (see [`crate::timing::trace`]).
+//!
+//! An untimed run pays nothing for this. Every access already looks its word's region up in a
+//! per-word table and counts it in an array indexed by the region, with a bounds check; a timed
+//! run's table ([`traced_kinds`]) holds every region index plus [`TRACED`], past the end of the
+//! counters, so that same bounds check sends each access of a timed run to the out-of-line
+//! code that records it. `trax_rand`, the atomics and `printf` are taken into the trace from
+//! their counters in [`Stats`] whenever the trace records something.
 
 use std::fmt::Write as _;
 
@@ -25,6 +32,7 @@ use crate::memory::{AccessKind, MemoryFault, Region, RegionKind};
 use crate::ray::{Hit, Ray, RayKind};
 use crate::rng::TraxRng;
 use crate::stats::Stats;
+use crate::timing::UnitClass;
 use crate::timing::report::OpClass;
 use crate::timing::trace::{Routine, Trace};
 
@@ -64,11 +72,27 @@ pub enum KernelFault {
     },
 }
 
+/// Added to every entry of a timed run's region table, to reach past [`RegionKind::COUNT`].
+pub(crate) const TRACED: u8 = 128;
+
+const _: () = assert!(RegionKind::COUNT < TRACED as usize);
+
+/// The region table of a timed run: per word of `machine`'s memory, its
+/// [`RegionKind::index`] plus [`TRACED`] (see the [module documentation](self)).
+pub(crate) fn traced_kinds(machine: &Machine) -> Box<[u8]> {
+    let kinds = machine.regions().kinds();
+    let unassigned = RegionKind::Unassigned.index() as u8;
+    (0..machine.memory().len()).map(|a| kinds.get(a).copied().unwrap_or(unassigned) + TRACED).collect()
+}
+
 /// The state of one simulated thread while it shades one pixel.
 pub struct ThreadContext<'m> {
     machine: &'m Machine,
     /// The BVH nodes and triangles of `machine`, decoded when the run started.
     decoded: &'m bvh::Decoded,
+    /// Per word, its region's [`RegionKind::index`]: `machine`'s own table, or in a timed run
+    /// [`traced_kinds`].
+    kinds: &'m [u8],
     pixel: Pixel,
     hw: HardwareThread,
     rng: TraxRng,
@@ -82,9 +106,13 @@ pub struct ThreadContext<'m> {
 }
 
 impl<'m> ThreadContext<'m> {
+    /// A context for `pixel`. `traced` (a timed run) is the table of [`traced_kinds`], and
+    /// the context records a trace; `None` for an untimed run.
+    #[inline]
     pub(crate) fn new(
         machine: &'m Machine,
         decoded: &'m bvh::Decoded,
+        traced: Option<&'m [u8]>,
         pixel: Pixel,
         hw: HardwareThread,
         seed: u64,
@@ -94,6 +122,7 @@ impl<'m> ThreadContext<'m> {
         ThreadContext {
             machine,
             decoded,
+            kinds: traced.unwrap_or(machine.regions().kinds()),
             pixel,
             hw,
             rng: TraxRng::for_pixel_pass(seed, index, pass),
@@ -101,28 +130,61 @@ impl<'m> ThreadContext<'m> {
             fault: None,
             output: String::new(),
             traversal_stack: Box::default(),
-            trace: None,
+            trace: traced.map(|_| Box::default()),
         }
     }
 
-    /// Records this pixel's accesses and operations from now on (a timed run).
-    pub(crate) fn start_trace(&mut self) {
-        self.trace = Some(Box::default());
+    /// The trace of a timed run, brought up to date with the operations counted in
+    /// [`Stats`] (`trax_rand`, atomics, `printf`) since it last recorded something.
+    #[inline]
+    pub(crate) fn trace_mut(&mut self) -> Option<&mut Trace> {
+        let trace = self.trace.as_deref_mut()?;
+        let s = &self.stats;
+        trace.catch_up(OpClass::Unit(UnitClass::FpAdd), s.trax_rand_calls);
+        trace.catch_up(OpClass::Atomic, s.atomic_ops);
+        trace.catch_up(OpClass::Unit(UnitClass::Debug), s.printf_calls);
+        Some(trace)
+    }
+
+    /// The finished trace of a timed run.
+    pub(crate) fn take_trace(&mut self) -> Option<Box<Trace>> {
+        self.trace_mut();
+        self.trace.take()
     }
 
     /// Counts one call of `routine` in a timed run.
     #[inline]
     pub(crate) fn routine(&mut self, routine: Routine) {
-        if let Some(t) = self.trace.as_deref_mut() {
+        if self.trace.is_some() {
+            self.trace_routine(routine);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_routine(&mut self, routine: Routine) {
+        if let Some(t) = self.trace_mut() {
             t.routine(routine);
         }
     }
 
-    /// Counts `n` operations of `class` in a timed run.
-    #[inline]
-    fn op(&mut self, class: OpClass, n: u64) {
-        if let Some(t) = self.trace.as_deref_mut() {
-            t.op(class, n);
+    /// The [`RegionKind::index`] of `addr`'s region, plus [`TRACED`] in a timed run.
+    #[inline(always)]
+    fn kind(&self, addr: u32) -> usize {
+        self.kinds.get(addr as usize).map_or(RegionKind::Unassigned.index(), |&k| k as usize)
+    }
+
+    /// Counts the loads of `n` words from `start`, each in its region, and records them in a
+    /// timed run's trace: the path of a record that spans regions, and of every load of a
+    /// timed run.
+    #[cold]
+    #[inline(never)]
+    fn count_loads_word_by_word(&mut self, start: u32, n: u32) {
+        for a in start..start + n {
+            self.stats.loads.0[self.kind(a) % TRACED as usize] += 1;
+        }
+        if let Some(t) = self.trace_mut() {
+            t.load(start, n);
         }
     }
 
@@ -164,9 +226,10 @@ impl<'m> ThreadContext<'m> {
         let addr = base as i64 + offset as i64;
         match self.machine.memory().get(addr) {
             Some(w) => {
-                self.stats.loads.0[self.machine.regions().kind_index(addr as u32)] += 1;
-                if let Some(t) = self.trace.as_deref_mut() {
-                    t.load(addr as u32, 1);
+                let kind = self.kind(addr as u32);
+                match self.stats.loads.0.get_mut(kind) {
+                    Some(n) => *n += 1,
+                    None => self.count_loads_word_by_word(addr as u32, 1),
                 }
                 w
             }
@@ -186,13 +249,30 @@ impl<'m> ThreadContext<'m> {
         if (at as usize) >= self.machine.memory().len() {
             return self.fail(AccessKind::Store, addr);
         }
-        let kind = self.machine.regions().kind_index(at);
+        let kind = self.kind(at);
+        match RegionKind::ALL.get(kind) {
+            Some(region) => {
+                if region.is_scene() {
+                    return self.fail_read_only(at);
+                }
+                self.machine.memory().set(addr, value);
+                self.stats.stores.0[kind] += 1;
+            }
+            None => self.store_traced(at, value),
+        }
+    }
+
+    /// [`ThreadContext::store`] in a timed run: the same, and recorded.
+    #[cold]
+    #[inline(never)]
+    fn store_traced(&mut self, at: u32, value: u32) {
+        let kind = self.kind(at) % TRACED as usize;
         if RegionKind::ALL[kind].is_scene() {
             return self.fail_read_only(at);
         }
-        self.machine.memory().set(addr, value);
+        self.machine.memory().set(at as i64, value);
         self.stats.stores.0[kind] += 1;
-        if let Some(t) = self.trace.as_deref_mut() {
+        if let Some(t) = self.trace_mut() {
             t.store(at, 1);
         }
     }
@@ -213,16 +293,10 @@ impl<'m> ThreadContext<'m> {
     pub(crate) fn load_record<const N: usize>(&mut self, addr: i64) -> Option<[u32; N]> {
         match self.machine.memory().get_n::<N>(addr) {
             Some(words) => {
-                let regions = self.machine.regions();
-                let (first, last) =
-                    (regions.kind_index(addr as u32), regions.kind_index((addr as u32) + (N as u32 - 1)));
-                if first == last && first != RegionKind::Unassigned.index() {
-                    self.stats.loads.0[first] += N as u64;
-                } else {
-                    self.count_loads_word_by_word(addr as u32, N as u32);
-                }
-                if let Some(t) = self.trace.as_deref_mut() {
-                    t.load(addr as u32, N as u32);
+                let (first, last) = (self.kind(addr as u32), self.kind((addr as u32) + (N as u32 - 1)));
+                match self.stats.loads.0.get_mut(first) {
+                    Some(n) if first == last && first != RegionKind::Unassigned.index() => *n += N as u64,
+                    _ => self.count_loads_word_by_word(addr as u32, N as u32),
                 }
                 Some(words)
             }
@@ -230,14 +304,6 @@ impl<'m> ThreadContext<'m> {
                 self.fail_record(addr, N);
                 None
             }
-        }
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn count_loads_word_by_word(&mut self, start: u32, n: u32) {
-        for a in start..start + n {
-            self.stats.loads.0[self.machine.regions().kind_index(a)] += 1;
         }
     }
 
@@ -285,7 +351,6 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     pub fn trax_rand(&mut self) -> f32 {
         self.stats.trax_rand_calls += 1;
-        self.op(OpClass::Unit(crate::timing::UnitClass::FpAdd), 1);
         self.rng.next_f32()
     }
 
@@ -303,26 +368,22 @@ impl<'m> ThreadContext<'m> {
     /// runner's pixel loop.
     pub fn atomicinc(&mut self, reg: i32) -> i32 {
         self.stats.atomic_ops += 1;
-        self.op(OpClass::Atomic, 1);
         self.machine.globals().inc(reg)
     }
 
     /// Returns the old value of global register `reg`, then subtracts 1.
     pub fn atomicdec(&mut self, reg: i32) -> i32 {
         self.stats.atomic_ops += 1;
-        self.op(OpClass::Atomic, 1);
         self.machine.globals().dec(reg)
     }
 
     pub fn global_reg_read(&mut self, reg: i32) -> i32 {
         self.stats.atomic_ops += 1;
-        self.op(OpClass::Atomic, 1);
         self.machine.globals().read(reg)
     }
 
     pub fn global_reg_set(&mut self, reg: i32, value: i32) {
         self.stats.atomic_ops += 1;
-        self.op(OpClass::Atomic, 1);
         self.machine.globals().set(reg, value)
     }
 
@@ -345,7 +406,6 @@ impl<'m> ThreadContext<'m> {
     /// and pixel, in pixel order. Use with `format_args!`, or the [`trax_printf!`](crate::trax_printf) macro.
     pub fn printf(&mut self, args: std::fmt::Arguments<'_>) {
         self.stats.printf_calls += 1;
-        self.op(OpClass::Unit(crate::timing::UnitClass::Debug), 1);
         let _ = write!(
             self.output,
             "<Thread: {}.{} pixel ({}, {})> {}",
@@ -424,7 +484,6 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     pub fn material(&mut self, id: u32) -> Material {
         let base = self.material_base(id);
-        self.routine(Routine::RecordAddress);
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
         // words 0-9: illum, ka, kd, ks
         let w = self.load_record::<10>(base as i64).unwrap_or([0; 10]);
@@ -448,7 +507,6 @@ impl<'m> ThreadContext<'m> {
     /// Material `id`'s emission alone: [`Material::emission`] in 4 loads rather than 16.
     #[inline]
     pub fn material_emission(&mut self, id: u32) -> Vec3 {
-        self.routine(Routine::RecordAddress);
         let emission = self.loadi(0, header::START_EMISSION) + 3 * id as i32;
         self.vec3_at(emission, 0)
     }
@@ -456,7 +514,6 @@ impl<'m> ThreadContext<'m> {
     /// The address of material `id`'s 25 words (a header load).
     #[inline]
     fn material_base(&mut self, id: u32) -> i32 {
-        self.routine(Routine::RecordAddress);
         self.loadi(0, header::START_MATLS) + (layout::MATERIAL_WORDS as i32) * id as i32
     }
 
@@ -487,6 +544,7 @@ impl<'m> ThreadContext<'m> {
 
 impl crate::rng::Uniform for ThreadContext<'_> {
     /// `trax_rand()`.
+    #[inline]
     fn uniform(&mut self) -> f32 {
         self.trax_rand()
     }

@@ -193,6 +193,12 @@ impl RegionMap {
         self.kinds.get(addr as usize).map_or(RegionKind::Unassigned.index(), |&k| k as usize)
     }
 
+    /// The table behind [`RegionMap::kind_index`]: per word up to the end of the last region,
+    /// its region's [`RegionKind::index`].
+    pub fn kinds(&self) -> &[u8] {
+        &self.kinds
+    }
+
     pub fn regions(&self) -> &[Region] {
         &self.regions
     }

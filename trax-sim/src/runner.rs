@@ -241,7 +241,11 @@ pub fn run_blocks(
                     let range = local * BLOCK..((local + 1) * BLOCK).min(pixels);
                     let n = range.end - range.start;
                     for p in range {
-                        let ctx = shade_pixel(machine, &decoded, kernel, options.seed, pass, p, false);
+                        let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
+                        let hw = hardware_thread(machine, p);
+                        let mut ctx = ThreadContext::new(machine, &decoded, None, pixel, hw, options.seed, pass);
+                        kernel.shade_pass(&mut ctx, pixel, pass as usize);
+                        ctx.stats.pixels += (pass == 0) as u64;
                         stats.merge(&ctx.stats);
                         output.push_str(&ctx.output);
                         if let Some(fault) = ctx.fault {
@@ -300,26 +304,25 @@ fn thread_pool(options: &RunOptions) -> Result<rayon::ThreadPool, RunError> {
     builder.build().map_err(|e| RunError::ThreadPool(e.to_string()))
 }
 
-/// Pass `pass` of `kernel` on pixel `p` (raster order), traced for the timing model if `traced`.
-fn shade_pixel<'m>(
-    machine: &'m Machine,
-    decoded: &'m crate::bvh::Decoded,
+/// Pass `pass` of `kernel` on pixel `p` (raster order) in a timed run (`kinds` is the run's
+/// [`crate::context::traced_kinds`]): what it counted, printed and recorded.
+fn shade_traced(
+    machine: &Machine,
+    decoded: &crate::bvh::Decoded,
+    kinds: &[u8],
     kernel: &dyn Kernel,
     seed: u64,
     pass: u64,
     p: u64,
-    traced: bool,
-) -> ThreadContext<'m> {
+) -> Shaded {
     let w = machine.width() as u64;
     let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
     let hw = hardware_thread(machine, p);
-    let mut ctx = ThreadContext::new(machine, decoded, pixel, hw, seed, pass);
-    if traced {
-        ctx.start_trace();
-    }
+    let mut ctx = ThreadContext::new(machine, decoded, Some(kinds), pixel, hw, seed, pass);
     kernel.shade_pass(&mut ctx, pixel, pass as usize);
     ctx.stats.pixels += (pass == 0) as u64;
-    ctx
+    let trace = ctx.take_trace().unwrap_or_default();
+    Shaded { stats: std::mem::take(&mut ctx.stats), output: std::mem::take(&mut ctx.output), fault: ctx.fault, trace }
 }
 
 /// Each hardware thread's last atomicinc(0) found the queue empty: global register 0 ends at
@@ -362,6 +365,7 @@ pub fn run_timed(
     let pool = thread_pool(options)?;
     let host_threads = pool.current_num_threads();
     let decoded = crate::bvh::Decoded::new(machine);
+    let kinds = crate::context::traced_kinds(machine);
     let pixels = machine.width() as u64 * machine.height() as u64;
     let passes = kernel.passes().max(1) as u64;
     let chunks = pixels.div_ceil(TIMED_CHUNK);
@@ -372,15 +376,7 @@ pub fn run_timed(
     let shade_chunk = |pass: u64, c: u64| -> Vec<Shaded> {
         (c * TIMED_CHUNK..((c + 1) * TIMED_CHUNK).min(pixels))
             .into_par_iter()
-            .map(|p| {
-                let mut ctx = shade_pixel(machine, &decoded, kernel, options.seed, pass, p, true);
-                Shaded {
-                    stats: std::mem::take(&mut ctx.stats),
-                    output: std::mem::take(&mut ctx.output),
-                    fault: ctx.fault.take(),
-                    trace: ctx.trace.take().unwrap_or_default(),
-                }
-            })
+            .map(|p| shade_traced(machine, &decoded, &kinds, kernel, options.seed, pass, p))
             .collect()
     };
     // The pixels of a chunk, in pixel order: their counts, their output, their traces.

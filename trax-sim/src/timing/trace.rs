@@ -15,7 +15,8 @@
 //! - **trax-sim's own routines** ([`Routine`]): a camera ray, a BVH traversal's setup, steps,
 //!   box tests and triangle tests, the hit normal, the framebuffer address. Each counts a fixed
 //!   mix of operations ([`Routine::mix`]), the instructions a TRaX kernel written the usual way
-//!   would execute for it; the words it reads are counted as loads where it reads them.
+//!   would execute for it; the words it reads are counted as loads where it reads them. The
+//!   other views (`material`, `light`, `emitters`, ...) count only their loads.
 //!
 //! **The kernel's own arithmetic is invisible**: the shading, the sampling warps, `min`, `max`
 //! and `invsqrt` compile to host instructions the model never sees. Cycle counts are therefore a
@@ -68,9 +69,6 @@ pub enum Routine {
     /// `image().set(i, j, c)`: the pixel's address `fb + 3·(i·W + j)`. (The 2 header words and
     /// the 3 stored words are counted as loads and stores.)
     ImageAddress,
-    /// The address of a material's or an emission's record, `base + size·id`, in the material
-    /// views (the header word is counted as a load).
-    RecordAddress,
 }
 
 /// The operations of one call of a routine: a count for each row of the report's tables.
@@ -136,8 +134,6 @@ const MIXES: [OpMix; Routine::COUNT] = [
     OpMix::of(&[(FPMUL, 12), (FPADD, 5), (FPINV, 1)]),
     // ImageAddress
     OpMix::of(&[(INTMUL, 2), (INTADD, 2)]),
-    // RecordAddress
-    OpMix::of(&[(INTMUL, 1), (INTADD, 1)]),
 ];
 
 /// Instructions of each mix, in [`Routine::ALL`] order.
@@ -152,7 +148,7 @@ const INSTRUCTIONS: [u64; Routine::COUNT] = {
 };
 
 impl Routine {
-    pub const COUNT: usize = 10;
+    pub const COUNT: usize = 9;
     pub const ALL: [Routine; Routine::COUNT] = [
         Routine::CameraRay,
         Routine::RaySetup,
@@ -163,7 +159,6 @@ impl Routine {
         Routine::TriangleTest,
         Routine::HitNormal,
         Routine::ImageAddress,
-        Routine::RecordAddress,
     ];
 
     /// The operations one call counts.
@@ -212,6 +207,16 @@ impl Trace {
     pub fn op(&mut self, class: OpClass, n: u64) {
         self.direct[class.index()] += n;
         self.instructions += n;
+    }
+
+    /// Brings the count of `class` (an intrinsic counted elsewhere, like `trax_rand`) up to
+    /// `total` for the pixel: the operations since the last call issue before whatever is
+    /// recorded next.
+    #[inline]
+    pub fn catch_up(&mut self, class: OpClass, total: u64) {
+        let seen = &mut self.direct[class.index()];
+        self.instructions += total.saturating_sub(*seen);
+        *seen = (*seen).max(total);
     }
 
     /// A load of `words` consecutive words from `addr`.
