@@ -12,8 +12,11 @@ use step06_pure_path_tracing::tonemap::ToneMap;
 use trax_sim::layout::{Hardware, LayoutError, Settings, header};
 use trax_sim::output;
 use trax_sim::prelude::*;
-use trax_sim::runner::{Progress, RunError, run_blocks};
+use trax_sim::runner::{Progress, RunError, run_blocks, run_timed};
 use trax_sim::scene::Scene;
+use trax_sim::timing::config::MachineConfig;
+use trax_sim::timing::model::TimingModel;
+use trax_sim::timing::report::TimingReport;
 
 use crate::accumulate::{self, Accumulation};
 use crate::kernels;
@@ -67,7 +70,7 @@ pub struct RenderArgs {
     /// Also write the statistics, with the settings that produced them, as JSON
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// TRaX thread multiprocessors (TMs) per L2
+    /// TRaX thread multiprocessors (TMs) per L2 (simtrax also calls them cores)
     #[arg(long = "num-TMs", visible_alias = "num-cores", default_value_t = Hardware::default().num_tms)]
     pub num_tms: u32,
     /// Thread processors per TM
@@ -81,9 +84,9 @@ pub struct RenderArgs {
     pub num_l2s: u32,
     /// Samples a pixel in each pass: after every pass the sum so far is saved in PREFIX.accum,
     /// so Ctrl-C or --max-passes loses no finished pass, and --resume continues. The image
-    /// depends on --seed and --pass-samples, never on --threads
-    #[arg(long, default_value_t = 16, value_name = "N")]
-    pub pass_samples: u32,
+    /// depends on --seed and --pass-samples, never on --threads [default: 16]
+    #[arg(long, value_name = "N")]
+    pub pass_samples: Option<u32>,
     /// Continue the render saved in PREFIX.accum up to --num-samples (same scene, kernel, size,
     /// seed and --pass-samples; the result is the same bytes as a render that never stopped)
     #[arg(long)]
@@ -95,6 +98,22 @@ pub struct RenderArgs {
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
+    /// Time the render on the TRaX timing model and print simtrax's report (cycles, FPS,
+    /// instruction mix, unit use, L1 and L2 statistics). A first-order model, not a
+    /// cycle-accurate simulation: the kernel's own arithmetic is not counted. A timed render
+    /// runs all its samples in one pass (no --pass-samples, --resume or --max-passes)
+    #[arg(long)]
+    pub timing: bool,
+    /// The machine to time, as a simtrax config file (NAME latency count lines, L1, L2,
+    /// MEMORY; see configs/) [default: simtrax's default.config, built in]. Implies --timing
+    #[arg(long, value_name = "FILE")]
+    pub config_file: Option<PathBuf>,
+    /// Time without L1 data caches: loads go to the L2. Implies --timing
+    #[arg(long = "l1-off")]
+    pub l1_off: bool,
+    /// Time without L2 caches: L1 misses go to DRAM. Implies --timing
+    #[arg(long = "l2-off")]
+    pub l2_off: bool,
     #[command(flatten)]
     pub path: kernels::PathOptions,
     #[command(flatten)]
@@ -113,7 +132,33 @@ impl Default for RenderArgs {
     }
 }
 
+/// `--pass-samples` when it is not given.
+pub const DEFAULT_PASS_SAMPLES: u32 = 16;
+
 impl RenderArgs {
+    /// Whether the render is timed: `--timing`, or a flag that implies it.
+    pub fn timed(&self) -> bool {
+        self.timing || self.config_file.is_some() || self.l1_off || self.l2_off
+    }
+
+    /// The flag that made the render timed, for messages.
+    fn timing_flag(&self) -> &'static str {
+        match () {
+            _ if self.timing => "--timing",
+            _ if self.config_file.is_some() => "--config-file",
+            _ if self.l1_off => "--l1-off",
+            _ => "--l2-off",
+        }
+    }
+
+    /// The simulated machine of a timed render: `--config-file`, or the built-in default.
+    pub fn machine_config(&self) -> Result<MachineConfig, String> {
+        match &self.config_file {
+            Some(path) => MachineConfig::from_file(path).map_err(|e| e.to_string()),
+            None => Ok(MachineConfig::default()),
+        }
+    }
+
     pub fn settings(&self) -> Settings {
         Settings {
             width: self.width,
@@ -151,8 +196,7 @@ struct JsonReport<'a> {
     samples: SampleSummary,
     tonemap: String,
     stats: &'a Stats,
-    /// Not part of the deterministic result.
-    timing: Timing,
+    timing: Timing<'a>,
 }
 
 #[derive(Serialize)]
@@ -177,10 +221,33 @@ struct SampleSummary {
     complete: bool,
 }
 
+/// The host's time (not part of the deterministic result) and, for a timed render, the
+/// machine simulated and every number of the report, as [`TimingReport`] serializes them.
 #[derive(Serialize)]
-struct Timing {
+struct Timing<'a> {
     seconds: f64,
     host_threads: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    machine: Option<SimulatedMachine<'a>>,
+    #[serde(flatten)]
+    report: Option<&'a TimingReport>,
+}
+
+#[derive(Serialize)]
+struct SimulatedMachine<'a> {
+    config: &'a MachineConfig,
+    l1_on: bool,
+    l2_on: bool,
+}
+
+/// What the timing model says about a timed render.
+pub struct Timed {
+    /// The machine, as printed before the render ([`TimingModel::describe`]).
+    pub machine: String,
+    pub config: MachineConfig,
+    pub l1_on: bool,
+    pub l2_on: bool,
+    pub report: TimingReport,
 }
 
 /// The result of a render, for callers that want more than the files.
@@ -206,6 +273,8 @@ pub struct Rendered {
     pub state: Option<PathBuf>,
     pub png: PathBuf,
     pub exr: PathBuf,
+    /// The timing model's report, for a timed render.
+    pub timing: Option<Timed>,
 }
 
 fn with_extension(prefix: &Path, ext: &str) -> PathBuf {
@@ -298,13 +367,33 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     args.path.validate()?;
     args.path.check_for(&entry)?;
     args.settings().validate().map_err(|e| e.to_string())?;
-    if args.pass_samples == 0 || args.pass_samples > trax_sim::layout::MAX_SAMPLES {
+    let timed = args.timed();
+    if timed {
+        // A timed render is one run of all its samples: split into passes, or continued later,
+        // its caches would see another access pattern, and its cycles would cover part of it.
+        let flag = args.timing_flag();
+        let one_pass =
+            "a timed render runs all its --num-samples in one pass, so that the timing model sees the whole render";
+        if let Some(n) = args.pass_samples {
+            return Err(format!("--pass-samples {n} with {flag}: {one_pass}; leave out --pass-samples"));
+        }
+        if args.resume {
+            return Err(format!(
+                "--resume with {flag}: {one_pass}, and cannot continue a render in passes; leave out one of the two"
+            ));
+        }
+        if let Some(n) = args.max_passes {
+            return Err(format!("--max-passes {n} with {flag}: {one_pass}; leave out --max-passes"));
+        }
+    }
+    let pass_samples = if timed { args.num_samples } else { args.pass_samples.unwrap_or(DEFAULT_PASS_SAMPLES) };
+    if pass_samples == 0 || pass_samples > trax_sim::layout::MAX_SAMPLES {
         return Err(format!(
-            "--pass-samples {} is out of range: 1 to {} samples a pixel",
-            args.pass_samples,
+            "--pass-samples {pass_samples} is out of range: 1 to {} samples a pixel",
             trax_sim::layout::MAX_SAMPLES
         ));
     }
+    let machine_config = if timed { Some(args.machine_config()?) } else { None };
     if args.max_passes == Some(0) {
         return Err("--max-passes 0: run at least one pass (or leave it out)".into());
     }
@@ -316,7 +405,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     // The machine is laid out for a full pass, whatever the total, so that a render and its
     // continuation have the same memory image; each pass writes its own count to word 17.
     let mut settings = args.settings();
-    settings.num_samples = args.pass_samples;
+    settings.num_samples = pass_samples;
     let settings = with_heap(settings, kernel.as_ref())?;
     let paths = args.scene_paths();
     let scene = load_scene(&paths).map_err(|e| e.to_string())?;
@@ -327,6 +416,21 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
         LayoutError::EmptyScene | LayoutError::TooDeep { .. } => format!("{}: {e}", paths.model.display()),
         _ => e.to_string(),
     })?;
+    let mut model = match &machine_config {
+        Some(config) => {
+            let words = machine.memory().len() as u64;
+            if words > config.memory.size_words {
+                return Err(format!(
+                    "the scene and image need {words} words of memory, more than the {} of the simulated machine's MEMORY line ({})",
+                    config.memory.size_words, config.source
+                ));
+            }
+            let model =
+                TimingModel::new(config, settings.hardware, !args.l1_off, !args.l2_off, config.memory.size_words);
+            Some(model)
+        }
+        None => None,
+    };
     let png = with_extension(&args.output_prefix, "png");
     let exr = with_extension(&args.output_prefix, "exr");
     let state = with_extension(&args.output_prefix, "accum");
@@ -365,6 +469,9 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     let kernel_passes = kernel.passes().max(1) as u64;
     let pixels = args.width as u64 * args.height as u64;
     let total = remaining_passes as u64 * kernel_passes * pixels;
+    if let Some(model) = &model {
+        print!("{}", model.describe());
+    }
     let bar = progress_bar();
     let started = Instant::now();
     let mut stats = Stats::default();
@@ -385,7 +492,16 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
         let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
         let options = RunOptions { seed: accumulate::pass_seed(args.seed, acc.passes), threads: args.threads };
         let stopped;
-        match run_blocks(&machine, kernel.as_ref(), &options, Some(&callback), cancel, selected.as_deref()) {
+        let ran = match model.as_mut() {
+            Some(model) => {
+                run_timed(&machine, kernel.as_ref(), &options, model, Some(&callback), cancel).map(|result| {
+                    let done = vec![true; trax_sim::runner::blocks(args.width, args.height)];
+                    trax_sim::runner::PartialRun { result, done }
+                })
+            }
+            None => run_blocks(&machine, kernel.as_ref(), &options, Some(&callback), cancel, selected.as_deref()),
+        };
+        match ran {
             Ok(partial) => {
                 stats.merge(&partial.result.stats);
                 printed.push_str(&partial.result.output);
@@ -394,6 +510,13 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
                 let wanted = |b: usize| selected.as_deref().is_none_or(|w| w[b]);
                 stopped = partial.done.iter().enumerate().any(|(b, &d)| wanted(b) && !d);
                 acc.add_blocks(&machine.framebuffer(), samples, &partial.done);
+            }
+            Err(RunError::Cancelled) if timed => {
+                bar.finish_and_clear();
+                return Err(format!(
+                    "interrupted: a timed render ({}) is all or nothing, as its cycles would cover part of the image; nothing written",
+                    args.timing_flag()
+                ));
             }
             Err(RunError::Cancelled) => {
                 ending = Ending::Stopped;
@@ -438,6 +561,13 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
     output::write_exr_pixels(args.width, args.height, &image, &exr)
         .map_err(|e| format!("cannot write {}: {e}", exr.display()))?;
     let result = RunResult { stats, output: printed, elapsed, host_threads };
+    let timing = model.zip(machine_config).map(|(model, config)| Timed {
+        machine: model.describe(),
+        report: model.report(),
+        config,
+        l1_on: !args.l1_off,
+        l2_on: !args.l2_off,
+    });
 
     if let Some(json) = &args.json {
         let report = JsonReport {
@@ -463,7 +593,16 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
             },
             tonemap: format!("{tonemap:?}"),
             stats: &result.stats,
-            timing: Timing { seconds: result.elapsed.as_secs_f64(), host_threads: result.host_threads },
+            timing: Timing {
+                seconds: result.elapsed.as_secs_f64(),
+                host_threads: result.host_threads,
+                machine: timing.as_ref().map(|t| SimulatedMachine {
+                    config: &t.config,
+                    l1_on: t.l1_on,
+                    l2_on: t.l2_on,
+                }),
+                report: timing.as_ref().map(|t| &t.report),
+            },
         };
         let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
         output::write_atomically(json, |out| {
@@ -490,6 +629,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered, S
         state: state.exists().then_some(state),
         png,
         exr,
+        timing,
     })
 }
 
@@ -520,6 +660,9 @@ pub fn summary(r: &Rendered) -> String {
     text += &r.result.stats.report();
     if let Some(extra) = &r.report {
         text += extra;
+    }
+    if let Some(t) = &r.timing {
+        text += &t.report.simtrax_text();
     }
     text += &format!(
         "Host time: {:.3} s on {} thread(s), {:.2} M rays/s\n",
