@@ -249,4 +249,3 @@ fn passes_replay_one_after_the_other_behind_a_barrier() {
     assert!(r.issue.nop_other > 0, "threads waited at the barrier");
     assert_eq!(r.instruction_mix.stores, 400 + 3 * 400);
 }
-
