@@ -460,6 +460,14 @@ impl TimingReport {
         );
         let _ = writeln!(
             s,
+            "Counted: the intrinsics, trax-sim's routines (camera rays, traversal steps, box and triangle tests) and every"
+        );
+        let _ = writeln!(
+            s,
+            "global load and store. Not counted: the kernel's own arithmetic (shading, sampling), which the model cannot see."
+        );
+        let _ = writeln!(
+            s,
             "Machine: {} TMs x {} threads, {} L2{}, {}MHz clock",
             self.num_tms,
             self.threads_per_tm,
