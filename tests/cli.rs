@@ -727,3 +727,105 @@ fn bench_times_both_path_tracers_by_default() {
         assert_mentions(&stderr(&out), &[needle]);
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// The timing model
+
+#[test]
+fn a_bad_config_file_names_file_and_line() {
+    let dir = TestDir::new("bad-config");
+    let config = dir.file("broken.config", "# a machine\nFPADD 2 2\nFPMUL 2 many\n");
+    let out = render(&dir, &["--config-file", path_arg(&config)]);
+    let err = assert_handled_error(&out, &dir);
+    assert_names_line(&err, &config, 3);
+    assert_mentions(&err, &["FPMUL"]);
+    // A file that is not there names the file.
+    let missing = dir.path.join("none.config");
+    let err = assert_handled_error(&render(&dir, &["--config-file", path_arg(&missing)]), &dir);
+    assert_mentions(&err, &[path_arg(&missing)]);
+}
+
+#[test]
+fn timing_with_pass_flags_is_an_error_naming_both() {
+    let dir = TestDir::new("timing-conflicts");
+    for (args, needles) in [
+        (vec!["--timing", "--resume"], vec!["--resume", "--timing", "one pass"]),
+        (vec!["--l1-off", "--pass-samples", "4"], vec!["--pass-samples 4", "--l1-off"]),
+        (vec!["--l2-off", "--max-passes", "1"], vec!["--max-passes 1", "--l2-off"]),
+    ] {
+        let out = render(&dir, &args);
+        let err = assert_handled_error(&out, &dir);
+        assert_mentions(&err, &needles);
+    }
+}
+
+#[test]
+fn a_timed_render_prints_the_machine_and_the_report_and_json_holds_the_numbers() {
+    let dir = TestDir::new("timed");
+    let json = dir.path.join("stats.json");
+    let config = dir.file(
+        "small.config",
+        &fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.config")).unwrap(),
+    );
+    let out = render(
+        &dir,
+        &["--step", "1", "--config-file", path_arg(&config), "--num-cores", "2", "--l2-off", "--json", path_arg(&json)],
+    );
+    assert_success(&out);
+    let text = stdout(&out);
+    // The machine first, then the functional counts, then simtrax's report.
+    let machine = text.find("# Machine simulated (from").expect("the machine is printed");
+    let functional = text.find("Functional statistics").expect("the functional report");
+    let report = text.find("first-order model").expect("the banner");
+    assert!(machine < functional && functional < report, "{text}");
+    assert_mentions(
+        &text,
+        &[
+            "small.config",
+            "MEMORY 50",
+            "= 2 TM(s)",
+            "L2 off (--l2-off)",
+            "Dynamic Instruction Mix:",
+            "Issue statistics:",
+            "Module Utilization",
+            "System-wide L1 stats (sum of all TMs):",
+            "Bandwidth numbers for 1000MHz clock (GB/s):",
+            "FPS Statistics:",
+            "   Total clock cycles: \t\t ",
+        ],
+    );
+    let cycles: u64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("   Total clock cycles: \t\t "))
+        .and_then(|n| n.trim().parse().ok())
+        .expect("a cycle count");
+    let report: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+    let timing = &report["timing"];
+    assert_eq!(timing["cycles"].as_u64(), Some(cycles));
+    assert_eq!(timing["num_tms"].as_u64(), Some(2));
+    assert_eq!(timing["machine"]["l2_on"], false);
+    assert_eq!(timing["machine"]["config"]["memory"]["latency"], 50);
+    assert_eq!(timing["l2"][0]["accesses"], 0);
+    assert!(timing["derived"]["fps"].as_f64().unwrap() > 0.0);
+    assert!(timing["host_threads"].as_u64().is_some());
+
+    // An untimed render's JSON has no model numbers, and the same image.
+    let plain = dir.path.join("plain");
+    let json2 = dir.path.join("plain.json");
+    assert_success(&render_to(&dir, &plain, &["--step", "1", "--num-cores", "2", "--json", path_arg(&json2)]));
+    let untimed: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json2).unwrap()).unwrap();
+    assert!(untimed["timing"].get("cycles").is_none());
+    assert_eq!(untimed["stats"], report["stats"]);
+    assert_eq!(fs::read(dir.path.join("plain.exr")).unwrap(), fs::read(dir.path.join("out.exr")).unwrap());
+}
+
+#[test]
+fn render_help_explains_the_timing_flags() {
+    let dir = TestDir::new("timing-help");
+    let out = trax(&dir.path, &["render", "--help"]);
+    assert_success(&out);
+    assert_mentions(
+        &stdout(&out),
+        &["--timing", "--config-file", "--l1-off", "--l2-off", "--num-TMs", "num-cores", "first-order"],
+    );
+}
