@@ -165,6 +165,10 @@ pub struct Cache {
     log2_line: u32,
     lines: u32,
     banks: u32,
+    /// `lines - 1` and `banks - 1` when they are powers of two (an index or a bank is then a
+    /// mask, not a division), `u32::MAX` otherwise.
+    line_mask: u32,
+    bank_mask: u32,
     slots: Vec<Slot>,
     /// `banks × BANK_WINDOW` cycles: bank `b`'s ring is `bank_cycles[b * BANK_WINDOW..]`.
     bank_cycles: Vec<u64>,
@@ -182,6 +186,8 @@ impl Cache {
             log2_line,
             lines,
             banks,
+            line_mask: mask(lines),
+            bank_mask: mask(banks),
             slots: vec![EMPTY; lines as usize],
             bank_cycles: vec![UNUSED; banks as usize * BANK_WINDOW],
             bank_accesses: vec![0; banks as usize],
@@ -211,12 +217,12 @@ impl Cache {
 
     /// The slot a word's line goes to: `(addr >> log2_line) % lines`.
     pub fn index(&self, addr: u32) -> usize {
-        ((addr >> self.log2_line) % self.lines) as usize
+        modulo(addr >> self.log2_line, self.lines, self.line_mask) as usize
     }
 
     /// The bank a word lives in: `addr % banks`.
     pub fn bank(&self, addr: u32) -> usize {
-        (addr % self.banks) as usize
+        modulo(addr, self.banks, self.bank_mask) as usize
     }
 
     /// Whether the line of `addr` is held or on its way (as left by the accesses fed so far).
@@ -253,7 +259,7 @@ impl Cache {
         let granted = self.take_bank(addr, cycle);
         let latency = u64::from(self.config.latency);
         let line = addr >> self.log2_line;
-        let index = (line % self.lines) as usize;
+        let index = modulo(line, self.lines, self.line_mask) as usize;
         let slot = &mut self.slots[index];
         self.stats.accesses += 1;
         let outcome = if slot.valid && slot.line == line {
@@ -296,6 +302,16 @@ impl Cache {
         Served { outcome, granted, ready }
     }
 
+    /// A load of word `addr` at `cycle` whose line is known to be here, arrived by `cycle`:
+    /// what [`Cache::load`] does for a hit, without looking at the slot.
+    #[inline]
+    fn hit(&mut self, addr: u32, cycle: u64) -> u64 {
+        let granted = self.take_bank(addr, cycle);
+        self.stats.accesses += 1;
+        self.stats.hits += 1;
+        granted.saturating_add(u64::from(self.config.latency))
+    }
+
     /// A store of word `addr` at `cycle`: write-around, no allocation. It takes its bank and
     /// counts as an access, a miss and a store; the slots are left as they are. Returns the cycle
     /// the bank took it.
@@ -309,9 +325,23 @@ impl Cache {
 
     /// Takes `addr`'s bank for one cycle at `cycle` or the first free cycle after it (at most
     /// [`MAX_BANK_DELAY`] later), counting the access and, if it had to wait, a bank conflict.
+    #[inline]
     fn take_bank(&mut self, addr: u32, cycle: u64) -> u64 {
-        let bank = (addr % self.banks) as usize;
+        let bank = self.bank(addr);
         self.bank_accesses[bank] += 1;
+        // Most accesses find their bank free.
+        let used = &mut self.bank_cycles[bank * BANK_WINDOW + (cycle % BANK_WINDOW as u64) as usize];
+        if *used != cycle {
+            *used = cycle;
+            return cycle;
+        }
+        self.take_bank_later(bank, cycle)
+    }
+
+    /// [`Cache::take_bank`] when `cycle` is taken: the first free cycle after it.
+    #[cold]
+    #[inline(never)]
+    fn take_bank_later(&mut self, bank: usize, cycle: u64) -> u64 {
         let ring = &mut self.bank_cycles[bank * BANK_WINDOW..(bank + 1) * BANK_WINDOW];
         let mut granted = cycle;
         for _ in 0..MAX_BANK_DELAY {
@@ -327,6 +357,18 @@ impl Cache {
         }
         granted
     }
+}
+
+/// `n - 1` if `n` is a power of two, else `u32::MAX` (see [`modulo`]).
+fn mask(n: u32) -> u32 {
+    if n.is_power_of_two() { n - 1 } else { u32::MAX }
+}
+
+/// `x % n` for `n > 0` with `mask` = [`mask`]`(n)`: no division when `n` is a power of two
+/// (the usual geometry).
+#[inline(always)]
+fn modulo(x: u32, n: u32, mask: u32) -> u32 {
+    if mask != u32::MAX { x & mask } else { x % n }
 }
 
 /// DRAM traffic of one L2 group.
@@ -459,6 +501,36 @@ impl Hierarchy {
             }
         };
         if l1_on { l1.load(addr, cycle, below_l1).ready } else { below_l1(cycle) }
+    }
+
+    /// `words` loads by TM `tm` of the consecutive words from `addr`, each used at once: the
+    /// first issues at `cycle`, each next one the cycle after the one before it, or when that
+    /// one's data is ready if later. Returns the cycle after the last is ready (when the thread
+    /// issues again). The numbers are those of `words` calls of [`Hierarchy::load`]; a word in
+    /// the line the word before it brought to the L1 is a hit there, and is counted as one
+    /// without a look at the slot.
+    pub fn load_run(&mut self, tm: usize, addr: u32, words: u32, cycle: u64) -> u64 {
+        let tm = tm % self.l1s.len();
+        let memory_words = self.config.memory_words;
+        let mut at = cycle;
+        let mut k = 0;
+        while k < words {
+            let a = addr.wrapping_add(k);
+            at = self.load(tm, a, at).max(at.saturating_add(1));
+            k += 1;
+            if !self.config.l1_enabled || u64::from(a) >= memory_words {
+                continue;
+            }
+            // The rest of `a`'s line (inside memory) is in the L1 now, arrived by `at`.
+            let l1 = &mut self.l1s[tm];
+            let line_end = ((u64::from(a >> l1.log2_line) + 1) << l1.log2_line).min(memory_words);
+            let end = k + (line_end - u64::from(a) - 1).min(u64::from(words - k)) as u32;
+            while k < end {
+                at = l1.hit(addr.wrapping_add(k), at).max(at.saturating_add(1));
+                k += 1;
+            }
+        }
+        at
     }
 
     /// A store by TM `tm` of word `addr` at `cycle`: write-around through the L1 and the L2
@@ -719,6 +791,34 @@ mod tests {
         let (l1, l2) = (h.l1_stats(0), h.l2_stats(0));
         assert_eq!((l1.hits, l1.misses), (1, 3));
         assert_eq!((l2.hits, l2.misses), (1, 2));
+    }
+
+    #[test]
+    fn a_run_of_loads_counts_what_single_loads_count() {
+        for (l1, l2) in [(true, true), (false, true), (true, false), (false, false)] {
+            let (mut run, mut single) = (hierarchy(2, 1, l1, l2), hierarchy(2, 1, l1, l2));
+            let mut cycle = (0, 0);
+            // Records across lines and banks, repeated, by two TMs, one ending past memory.
+            for (k, &(tm, addr, words)) in
+                [(0, 10, 16), (1, 10, 16), (0, 30, 11), (0, 30, 11), (1, 5000, 3), (0, MEMORY_WORDS as u32 - 2, 4)]
+                    .iter()
+                    .enumerate()
+            {
+                cycle.0 = run.load_run(tm, addr, words, cycle.0 + k as u64);
+                let mut at = cycle.1 + k as u64;
+                for w in 0..words {
+                    at = single.load(tm, addr + w, at).max(at + 1);
+                }
+                cycle.1 = at;
+                assert_eq!(cycle.0, cycle.1, "record {k}, L1 {l1}, L2 {l2}");
+            }
+            assert_eq!(run.l1_total(), single.l1_total());
+            assert_eq!(run.l2_total(), single.l2_total());
+            assert_eq!(run.dram_total(), single.dram_total());
+            for tm in 0..2 {
+                assert_eq!(run.l1(tm).unwrap().bank_accesses(), single.l1(tm).unwrap().bank_accesses());
+            }
+        }
     }
 
     #[test]

@@ -201,19 +201,17 @@ impl TimingModel {
         let start = clock + 1;
         let (mut load_stalls, mut store_waits) = (0u64, 0u64);
         for a in trace.accesses() {
-            let mut at = start + a.before + load_stalls + store_waits;
-            for k in 0..a.words {
-                let addr = a.addr.wrapping_add(k);
-                if a.store {
-                    let accepted = self.hierarchy.store(tm, addr, at);
-                    store_waits += accepted - at;
-                    at = accepted + 1;
-                } else {
-                    let ready = self.hierarchy.load(tm, addr, at);
-                    let stall = ready.saturating_sub(at + 1);
-                    load_stalls += stall;
-                    at += 1 + stall;
+            let at = start + a.before + load_stalls + store_waits;
+            if a.store {
+                let mut next = at;
+                for k in 0..a.words {
+                    let accepted = self.hierarchy.store(tm, a.addr.wrapping_add(k), next);
+                    store_waits += accepted - next;
+                    next = accepted + 1;
                 }
+            } else {
+                let next = self.hierarchy.load_run(tm, a.addr, a.words, at);
+                load_stalls += next - at - u64::from(a.words);
             }
         }
         let issued = 1 + trace.instructions();
