@@ -9,13 +9,13 @@
 //! pixel makes), returns 0, and the runner stops the render with that error.
 //!
 //! In a timed run ([`crate::runner::run_timed`]) the context also keeps a
-//! [`Trace`](crate::timing::trace::Trace) of the pixel: every global access in program order
+//! [`crate::timing::trace::Trace`] of the pixel: every global access in program order
 //! and the operations of the intrinsics and of the views' routines, for the timing model. The
 //! kernel's own arithmetic is not seen (see [`crate::timing::trace`]).
 //!
 //! An untimed run pays nothing for this. Every access already looks its word's region up in a
 //! per-word table and counts it in an array indexed by the region, with a bounds check; a timed
-//! run's table ([`traced_kinds`]) holds every region index plus [`TRACED`], past the end of the
+//! run's table (`traced_kinds`) holds every region index plus `TRACED`, past the end of the
 //! counters, so that same bounds check sends each access of a timed run to the out-of-line
 //! code that records it. `trax_rand`, the atomics and `printf` are taken into the trace from
 //! their counters in [`Stats`] whenever the trace records something.
