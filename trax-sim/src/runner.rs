@@ -332,10 +332,21 @@ fn set_pixel_counter(machine: &Machine) {
     machine.globals().set(0, (pixels + machine.settings().hardware.total_threads() as u64).min(i32::MAX as u64) as i32);
 }
 
-/// Pixels a chunk of a timed run: shaded in parallel, then replayed in pixel order. A trace
-/// holds about a thousand accesses a pixel and a sample, so the chunk bounds the memory the
-/// traces take (two chunks are alive at once: one replayed while the next is shaded).
+/// The most pixels a chunk of a timed run holds: shaded in parallel, then replayed in pixel
+/// order. Two chunks are alive at once (one replayed while the next is shaded).
 pub const TIMED_CHUNK: u64 = 256;
+
+/// Samples whose traces a chunk holds at most. A sample of a path tracer (step 05, 8 segments)
+/// makes some 150 accesses (a thousand words), 24 bytes each in a trace, so a chunk's traces
+/// stay within some 30 MB at any `--num-samples`.
+const TIMED_CHUNK_SAMPLES: u64 = 8192;
+
+/// The pixels of a chunk of a timed run of `samples` samples a pixel: [`TIMED_CHUNK`], fewer
+/// for many samples (but at least 4). The chunk size changes nothing but the memory: the traces
+/// are replayed in pixel order whatever it is.
+pub fn timed_chunk(samples: u32) -> u64 {
+    (TIMED_CHUNK_SAMPLES / u64::from(samples.max(1))).clamp(4, TIMED_CHUNK)
+}
 
 /// One pixel of a timed run, shaded and waiting to be replayed.
 struct Shaded {
@@ -350,7 +361,7 @@ struct Shaded {
 /// [`TimingModel::barrier`] between the passes of a kernel of several; the caches and the
 /// threads' clocks carry over). `model.report()` then gives the cycles.
 ///
-/// The pixels of a chunk of [`TIMED_CHUNK`] are shaded in parallel while the chunk before is
+/// The pixels of a chunk ([`timed_chunk`]) are shaded in parallel while the chunk before is
 /// replayed, so the model sees the same traces in the same order at any host thread count; the
 /// framebuffer and the statistics are those of an untimed run. A fault stops the run with the
 /// first fault in pixel order; `cancel` stops it between chunks with [`RunError::Cancelled`].
@@ -368,13 +379,14 @@ pub fn run_timed(
     let kinds = crate::context::traced_kinds(machine);
     let pixels = machine.width() as u64 * machine.height() as u64;
     let passes = kernel.passes().max(1) as u64;
-    let chunks = pixels.div_ceil(TIMED_CHUNK);
+    let chunk = timed_chunk(machine.settings().num_samples);
+    let chunks = pixels.div_ceil(chunk);
     let start = Instant::now();
     let mut stats = Stats::default();
     let mut output = String::new();
 
     let shade_chunk = |pass: u64, c: u64| -> Vec<Shaded> {
-        (c * TIMED_CHUNK..((c + 1) * TIMED_CHUNK).min(pixels))
+        (c * chunk..((c + 1) * chunk).min(pixels))
             .into_par_iter()
             .map(|p| shade_traced(machine, &decoded, &kinds, kernel, options.seed, pass, p))
             .collect()
@@ -412,7 +424,7 @@ pub fn run_timed(
                 return Err(RunError::Fault(fault));
             }
             if c > 0 {
-                done += ((c * TIMED_CHUNK).min(pixels)) - (c - 1) * TIMED_CHUNK;
+                done += ((c * chunk).min(pixels)) - (c - 1) * chunk;
                 if let Some(report) = progress {
                     report(Progress {
                         pixels_done: done,

@@ -138,6 +138,26 @@ fn same_report_at_1_2_and_8_host_threads() {
 }
 
 #[test]
+fn many_samples_replay_in_small_chunks_to_the_same_numbers() {
+    // 1024 samples a pixel: chunks of 8 pixels, 8 of them.
+    assert_eq!(trax_sim::runner::timed_chunk(1024), 8);
+    let settings = Settings { width: 8, height: 8, num_samples: 1024, ..Settings::default() };
+    let runs: Vec<_> = [1, 2]
+        .into_iter()
+        .map(|threads| {
+            let m = cornell(settings);
+            let (result, report) = timed(&m, &noisy_kernel, threads, &MachineConfig::default(), true, true);
+            (m.framebuffer_words(), result.stats, report)
+        })
+        .collect();
+    assert_eq!(runs[0], runs[1]);
+    let untimed = cornell(settings);
+    let plain = run(&untimed, &noisy_kernel, &RunOptions { seed: 3, threads: Some(2) }, None).unwrap();
+    assert_eq!(runs[0].0, untimed.framebuffer_words());
+    assert_eq!(runs[0].1, plain.stats);
+}
+
+#[test]
 fn a_timed_run_gives_the_bytes_and_counts_of_an_untimed_one() {
     let untimed = cornell(small());
     let plain = run(&untimed, &noisy_kernel, &RunOptions { seed: 3, threads: Some(2) }, None).unwrap();
