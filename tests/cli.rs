@@ -743,6 +743,11 @@ fn a_bad_config_file_names_file_and_line() {
     let missing = dir.path.join("none.config");
     let err = assert_handled_error(&render(&dir, &["--config-file", path_arg(&missing)]), &dir);
     assert_mentions(&err, &[path_arg(&missing)]);
+    // A machine whose memory cannot hold the image.
+    let default = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/default.config")).unwrap();
+    let small = dir.file("small.config", &default.replace("MEMORY 100 536870912", "MEMORY 100 1000"));
+    let err = assert_handled_error(&render(&dir, &["--config-file", path_arg(&small)]), &dir);
+    assert_mentions(&err, &["MEMORY", "small.config", "1000"]);
 }
 
 #[test]
