@@ -188,6 +188,8 @@ pub struct Trace {
     routines: [u64; Routine::COUNT],
     /// Operations counted directly: the words loaded and stored, the intrinsics.
     direct: [u64; OpClass::COUNT],
+    /// The totals [`Trace::catch_up`] was last given, by class.
+    seen: [u64; OpClass::COUNT],
 }
 
 impl Trace {
@@ -214,9 +216,11 @@ impl Trace {
     /// recorded next.
     #[inline]
     pub fn catch_up(&mut self, class: OpClass, total: u64) {
-        let seen = &mut self.direct[class.index()];
-        self.instructions += total.saturating_sub(*seen);
+        let seen = &mut self.seen[class.index()];
+        let new = total.saturating_sub(*seen);
         *seen = (*seen).max(total);
+        self.direct[class.index()] += new;
+        self.instructions += new;
     }
 
     /// A load of `words` consecutive words from `addr`.
@@ -295,11 +299,16 @@ mod tests {
         let a = t.accesses();
         assert_eq!(a[0], Access { addr: 100, words: 3, store: false, before: 2 });
         assert_eq!(a[1], Access { addr: 7, words: 1, store: true, before: 2 + 3 + 26 });
-        assert_eq!(t.instructions(), 2 + 3 + 26 + 1);
+        // Two trax_rand calls counted elsewhere, taken in before the next record.
+        t.catch_up(FPADD, 2);
+        t.load(9, 1);
+        t.catch_up(FPADD, 2);
+        assert_eq!(t.accesses()[2].before, 2 + 3 + 26 + 1 + 2);
         let ops = t.op_counts();
         assert_eq!(ops.total(), t.instructions());
-        assert_eq!((ops.loads, ops.stores), (3, 1));
-        assert_eq!(ops.units[UnitClass::FpAdd], 2 + 6);
+        assert_eq!(t.instructions(), 2 + 3 + 26 + 1 + 2 + 1);
+        assert_eq!((ops.loads, ops.stores), (4, 1));
+        assert_eq!(ops.units[UnitClass::FpAdd], 2 + 6 + 2);
         assert_eq!(ops.units[UnitClass::FpMin], 12);
     }
 }
