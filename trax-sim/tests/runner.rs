@@ -2,6 +2,8 @@
 
 mod common;
 
+use common::noisy_kernel;
+
 use glam::Vec3;
 use trax_sim::layout::Settings;
 use trax_sim::machine::Machine;
@@ -15,27 +17,6 @@ fn cornell(width: u32, height: u32) -> Machine {
     })
     .unwrap();
     Machine::load(&scene, &Settings { width, height, num_samples: 4, ..Settings::default() }).unwrap()
-}
-
-/// Jittered camera rays, a random bounce and a shadow ray: every source of variation.
-fn noisy_kernel(ctx: &mut ThreadContext, px: Pixel) {
-    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
-    let mut sum = Vec3::ZERO;
-    let n = ctx.num_samples();
-    for _ in 0..n {
-        let x = 2.0 * (px.j as f32 + ctx.trax_rand() - w / 2.0) / w;
-        let y = 2.0 * (px.i as f32 + ctx.trax_rand() - h / 2.0) / h;
-        let ray = ctx.camera().make_ray(x, y);
-        if let Some(hit) = ctx.bvh().intersect(&ray) {
-            let p = ray.at(hit.t);
-            let light = ctx.light();
-            let lit = !ctx.bvh().occluded(&Ray::shadow_to(p, light.position, 1e-3));
-            let d = Vec3::new(ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5);
-            let bounce = ctx.bvh().intersect(&Ray::secondary(p, d, 1e-3)).map_or(0.0, |b| b.t);
-            sum += ctx.material(hit.material).kd * (lit as u32 as f32 + bounce * 1e-3);
-        }
-    }
-    ctx.image().set(px.i, px.j, sum / n as f32);
 }
 
 #[test]

@@ -1,7 +1,11 @@
 //! The timing model end to end: cycles worked out by hand, the same report at any host thread
 //! count, a timed run that changes nothing functional, caches switched off, faults, passes.
 
+mod common;
+
 use std::sync::atomic::AtomicBool;
+
+use common::noisy_kernel;
 
 use glam::Vec3;
 use trax_sim::layout::{Hardware, Settings, header};
@@ -91,27 +95,6 @@ fn one_thread_cycles_worked_out_by_hand() {
         assert_eq!(r.bound_by, if stalls > 2 + loads + rands { "load latency" } else { "thread issue" });
         assert_eq!(result.stats.loads.total(), loads);
     }
-}
-
-/// Jittered camera rays, a shadow ray and a bounce: every kind of access.
-fn noisy_kernel(ctx: &mut ThreadContext, px: Pixel) {
-    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
-    let mut sum = Vec3::ZERO;
-    let n = ctx.num_samples();
-    for _ in 0..n {
-        let x = 2.0 * (px.j as f32 + ctx.trax_rand() - w / 2.0) / w;
-        let y = 2.0 * (px.i as f32 + ctx.trax_rand() - h / 2.0) / h;
-        let ray = ctx.camera().make_ray(x, y);
-        if let Some(hit) = ctx.bvh().intersect(&ray) {
-            let p = ray.at(hit.t);
-            let light = ctx.light();
-            let lit = !ctx.bvh().occluded(&Ray::shadow_to(p, light.position, 1e-3));
-            let d = Vec3::new(ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5);
-            let bounce = ctx.bvh().intersect(&Ray::secondary(p, d, 1e-3)).map_or(0.0, |b| b.t);
-            sum += ctx.material(hit.material).kd * (lit as u32 as f32 + bounce * 1e-3);
-        }
-    }
-    ctx.image().set(px.i, px.j, sum / n as f32);
 }
 
 fn small() -> Settings {

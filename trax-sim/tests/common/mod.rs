@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use glam::Vec3;
+use trax_sim::prelude::{Pixel, Ray, ThreadContext};
 use trax_sim::scene::{Material, PointLight, Scene, SceneTriangle, View};
 
 /// A material with the given diffuse colour.
@@ -59,4 +60,26 @@ impl TestRng {
     pub fn vec3(&mut self, lo: f32, hi: f32) -> Vec3 {
         Vec3::new(self.range(lo, hi), self.range(lo, hi), self.range(lo, hi))
     }
+}
+
+/// Jittered camera rays, a random bounce and a shadow ray: every source of variation and every
+/// kind of access.
+pub fn noisy_kernel(ctx: &mut ThreadContext, px: Pixel) {
+    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
+    let mut sum = Vec3::ZERO;
+    let n = ctx.num_samples();
+    for _ in 0..n {
+        let x = 2.0 * (px.j as f32 + ctx.trax_rand() - w / 2.0) / w;
+        let y = 2.0 * (px.i as f32 + ctx.trax_rand() - h / 2.0) / h;
+        let ray = ctx.camera().make_ray(x, y);
+        if let Some(hit) = ctx.bvh().intersect(&ray) {
+            let p = ray.at(hit.t);
+            let light = ctx.light();
+            let lit = !ctx.bvh().occluded(&Ray::shadow_to(p, light.position, 1e-3));
+            let d = Vec3::new(ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5, ctx.trax_rand() - 0.5);
+            let bounce = ctx.bvh().intersect(&Ray::secondary(p, d, 1e-3)).map_or(0.0, |b| b.t);
+            sum += ctx.material(hit.material).kd * (lit as u32 as f32 + bounce * 1e-3);
+        }
+    }
+    ctx.image().set(px.i, px.j, sum / n as f32);
 }
