@@ -313,8 +313,8 @@ impl Tri {
 }
 
 /// The BVH nodes and triangles of a memory image, decoded once when a run starts, for the
-/// traversal: node pairs with their boxes grown and laid out by axis, triangles with their
-/// f64 edges.
+/// traversal: for each node pair, the four boxes one level below it, grown and laid
+/// out by axis; triangles with their f64 edges.
 ///
 /// The traversal still counts every word it would read from memory (16 a node pair, 11 a
 /// triangle, 8 for the root, 1 for header word 8), so the statistics are those of a TRaX
@@ -456,10 +456,10 @@ struct Reads {
 /// record) of each reached leaf and the current `t_max`, returns the new `t_max` and whether
 /// to stop.
 ///
-/// The children of a node are read together (the two 8-word nodes of a pair are adjacent) and
-/// both boxes are tested before descending. The children the ray meets are pushed with their
-/// entry distances, the nearer on top; a popped node whose entry lies beyond the closest hit
-/// found by then is skipped, and a popped leaf has its triangles tested.
+/// From an interior node the walk reads its children's pair and each interior child's pair, and
+/// tests the up to four boxes two levels down at once ([`Quad`]). The boxes the ray meets are
+/// pushed with their entry distances, the nearest on top; a popped node whose entry lies beyond
+/// the closest hit found by then is skipped, and a popped leaf has its triangles tested.
 ///
 /// `TRACED` (a timed run) also records the reads and operations in the pixel's trace: header
 /// word 8, the root at `start`, pairs at `start + 8·first`, triangles at their address.
@@ -512,9 +512,9 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
 ) {
     let start = decoded.start;
     let mut t_max = ray.t_max;
-    // The root: from the copy, or from memory (which faults if it lies outside).
-    // The root's words 6 and 7. Its box is not tested: every box below lies inside it, so a ray
-    // that misses it misses them all, and the answer is the same.
+    // The root's words 6 and 7, from the copy or from memory (which faults if it lies outside).
+    // Its box is not tested: every box below lies inside it, so a ray that misses it misses them
+    // all, and the answer is the same.
     let root = match &decoded.root {
         Some(w) => {
             reads.node_words += NODE_WORDS as u64;

@@ -118,18 +118,26 @@ fn store_to_scene_data_is_refused() {
     assert!(err.contains("pixel (i=2, j=6)") && err.contains(&format!("store to word {}", nodes + 1)), "{err}");
     assert!(err.contains("BVH nodes region") && err.contains("read-only"), "{err}");
     assert_eq!(m.memory().read_f32(nodes as usize + 1), before);
-    // every scene region is protected; the framebuffer, z-buffer and heap are not
-    for kind in RegionKind::ALL {
-        let expect = !matches!(
-            kind,
-            RegionKind::Framebuffer
-                | RegionKind::ZBuffer
-                | RegionKind::RotatedFlags
-                | RegionKind::Queue
-                | RegionKind::Heap
-                | RegionKind::Unassigned
-        );
-        assert_eq!(kind.is_scene(), expect, "{kind}");
+    // a store to the first word of each region of the image: refused exactly for scene data
+    let mut refused = Vec::new();
+    for region in m.regions().regions().to_vec() {
+        let at = region.start as i32;
+        let store = move |ctx: &mut ThreadContext, px: Pixel| {
+            if (px.i, px.j) == (0, 0) {
+                ctx.storef(0.0, at, 0);
+            }
+        };
+        let failed = run(&m, &store, &RunOptions::default(), None).is_err();
+        assert_eq!(failed, region.kind.is_scene(), "{}", region.kind);
+        if failed {
+            refused.push(region.kind);
+        }
+    }
+    for kind in [RegionKind::Header, RegionKind::Materials, RegionKind::BvhNodes, RegionKind::Triangles] {
+        assert!(refused.contains(&kind), "{kind}: {refused:?}");
+    }
+    for kind in [RegionKind::Framebuffer, RegionKind::ZBuffer] {
+        assert!(!kind.is_scene(), "{kind}");
     }
     let camera = m.memory().read_i32(header::START_CAMERA as usize);
     let store = move |ctx: &mut ThreadContext, _px: Pixel| ctx.storef(0.0, camera, 0);
