@@ -314,7 +314,8 @@ impl Tri {
 
 /// The BVH nodes and triangles of a memory image, decoded once when a run starts, for the
 /// traversal: for each node pair, the four boxes one level below it, grown and laid
-/// out by axis; triangles with their f64 edges.
+/// out by axis; triangles with their f64 edges. Also the header's words, for the loads of
+/// [`ThreadContext`].
 ///
 /// The traversal still counts every word it would read from memory (16 a node pair, 11 a
 /// triangle, 8 for the root, 1 for header word 8), so the statistics are those of a TRaX
@@ -333,6 +334,9 @@ pub struct Decoded {
     /// The address of the first triangle of the triangle region.
     triangles_start: i64,
     triangles: Box<[Tri]>,
+    /// The header's words (0 to [`crate::layout::HEADER_WORDS`] - 1), or none if the machine's
+    /// region map does not put the header there. Kernels read them more than any other words.
+    pub(crate) header: Box<[u32]>,
 }
 
 impl Decoded {
@@ -366,7 +370,18 @@ impl Decoded {
         let tri_words = read(words(tri_region));
         let triangles =
             tri_words.chunks_exact(TRIANGLE_WORDS).map(|w| Tri::from_words(w.try_into().expect("11 words"))).collect();
-        Decoded { start, quads, root, triangles_start: tri_region.map_or(0, |r| r.start as i64), triangles }
+        let header = match regions.get(RegionKind::Header) {
+            Some(r) if r.start == 0 && r.end == crate::layout::HEADER_WORDS => read(words(Some(r))),
+            _ => Vec::new(),
+        };
+        Decoded {
+            start,
+            quads,
+            root,
+            triangles_start: tri_region.map_or(0, |r| r.start as i64),
+            triangles,
+            header: header.into_boxed_slice(),
+        }
     }
 }
 
@@ -383,12 +398,18 @@ struct SlabRay {
 
 impl SlabRay {
     fn new(ray: &Ray) -> Self {
-        let inv_dir = ray.dir.recip();
-        let axis = |o: f32, inv: f32| (Vec4::splat(o), Vec4::splat(inv), Vec4::splat(inv) * LOW_HIGH);
+        // one lane an axis (the fourth is padding), so that the setup is SIMD too
+        let origin = Vec4::from((ray.origin, 0.0));
+        let inv_dir = Vec4::from((ray.dir, 1.0)).recip();
+        let axis = |o: Vec4, inv: Vec4| (o, inv, inv * LOW_HIGH);
         SlabRay {
-            axes: [axis(ray.origin.x, inv_dir.x), axis(ray.origin.y, inv_dir.y), axis(ray.origin.z, inv_dir.z)],
+            axes: [
+                axis(origin.xxxx(), inv_dir.xxxx()),
+                axis(origin.yyyy(), inv_dir.yyyy()),
+                axis(origin.zzzz(), inv_dir.zzzz()),
+            ],
             t_min: Vec4::splat(ray.t_min),
-            nan_possible: !(inv_dir.is_finite() && ray.origin.is_finite()),
+            nan_possible: !(inv_dir.is_finite() && origin.is_finite()),
         }
     }
 
@@ -446,6 +467,8 @@ impl SlabRay {
 /// Words read so far by one traversal, counted as loads when it ends.
 #[derive(Default)]
 struct Reads {
+    /// Node pairs read from the copy (16 words, 2 nodes each).
+    pairs: u64,
     node_words: u64,
     triangle_words: u64,
     visited: u64,
@@ -457,9 +480,11 @@ struct Reads {
 /// to stop.
 ///
 /// From an interior node the walk reads its children's pair and each interior child's pair, and
-/// tests the up to four boxes two levels down at once ([`Quad`]). The boxes the ray meets are
-/// pushed with their entry distances, the nearest on top; a popped node whose entry lies beyond
-/// the closest hit found by then is skipped, and a popped leaf has its triangles tested.
+/// tests the up to four boxes two levels down at once ([`Quad`]). The nearest box the ray meets
+/// is visited next, and the others are pushed with their entry distances, the nearest on top
+/// (the order a stack of all of them gives, without the nearest's push and pop); a popped
+/// node whose entry lies beyond the closest hit found by then is skipped, and a leaf has its
+/// triangles tested. A timed run's trace still counts a push and a pop for the nearest.
 ///
 /// `TRACED` (a timed run) also records the reads and operations in the pixel's trace: header
 /// word 8, the root at `start`, pairs at `start + 8·first`, triangles at their address.
@@ -486,9 +511,9 @@ fn traverse<const TRACED: bool>(ctx: &mut ThreadContext<'_>, ray: &Ray, on_trian
     ctx.traversal_stack = stack;
     let loads = &mut ctx.stats.loads.0;
     loads[RegionKind::Header.index()] += 1;
-    loads[RegionKind::BvhNodes.index()] += reads.node_words;
+    loads[RegionKind::BvhNodes.index()] += reads.node_words + 2 * NODE_WORDS as u64 * reads.pairs;
     loads[RegionKind::Triangles.index()] += reads.triangle_words;
-    ctx.stats.bvh_nodes_visited += reads.visited;
+    ctx.stats.bvh_nodes_visited += reads.visited + 2 * reads.pairs;
     ctx.stats.triangle_tests += reads.tests;
 }
 
@@ -527,18 +552,15 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
         },
     };
     reads.visited += 1;
-    // Nodes still to visit: words 6 and 7, and where the ray enters the node's box; the nearest
-    // on top.
-    stack[0] = (root[6], root[7], f32::NEG_INFINITY);
-    let mut top = 1usize;
+    // The node being visited (its words 6 and 7), which the ray enters within `t_max`, and the
+    // nodes still to visit: words 6 and 7, and where the ray enters the node's box; the nearest
+    // on top. The nearest child the ray meets is visited next without a trip through the stack,
+    // in the order a stack of all of them would give.
+    let (mut count, mut first) = (root[6], root[7]);
+    note::<TRACED>(ctx, |t| t.routine(Routine::TraversalPop));
+    let mut top = 0usize;
     let mut spare_tri;
-    while top > 0 {
-        top -= 1;
-        note::<TRACED>(ctx, |t| t.routine(Routine::TraversalPop));
-        let (count, first, near) = stack[top];
-        if near > t_max {
-            continue;
-        }
+    loop {
         if count != INTERIOR {
             // A leaf: `count` triangles from address `first`, 11 words apart.
             let slot = (first as i64 - decoded.triangles_start) as u64;
@@ -570,12 +592,9 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
                     return;
                 }
             }
-            continue;
-        }
-        if let Some(quad) = decoded.quads.get(first as usize) {
+        } else if let Some(quad) = decoded.quads.get(first as usize) {
             // The node's grandchildren (or leaf children), four boxes in one test.
-            reads.node_words += 2 * NODE_WORDS as u64 * quad.pairs_read as u64;
-            reads.visited += 2 * quad.pairs_read as u64;
+            reads.pairs += quad.pairs_read as u64;
             note::<TRACED>(ctx, |t| {
                 let at = |pair: u32| (start + NODE_WORDS as i64 * pair as i64) as u32;
                 t.load(at(first), 2 * NODE_WORDS as u32);
@@ -585,79 +604,98 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
                 (0..quad.valid.count_ones()).for_each(|_| t.routine(Routine::BoxTest));
             });
             let (hits, near) = slab.enter_quad::<NAN_POSSIBLE>(quad, t_max);
-            if hits == 0 {
+            if hits != 0 {
+                note::<TRACED>(ctx, |t| {
+                    pushed(t, hits.count_ones());
+                    t.routine(Routine::TraversalPop);
+                });
+                if top + 4 > stack.len() {
+                    ctx.fail_traversal(first);
+                    return;
+                }
+                let near = near.to_array();
+                let entry = |lane: usize| (quad.entries[lane].0, quad.entries[lane].1, near[lane]);
+                let first_lane = hits.trailing_zeros() as usize;
+                let rest = hits & (hits - 1);
+                if rest == 0 {
+                    (count, first, _) = entry(first_lane);
+                    continue;
+                }
+                if rest.is_power_of_two() {
+                    // two: the nearer next (the later lane on a tie, as the sort below does)
+                    let (a, b) = (entry(first_lane), entry(rest.trailing_zeros() as usize));
+                    let (farther, nearer) = if a.2 < b.2 { (b, a) } else { (a, b) };
+                    stack[top] = farther;
+                    top += 1;
+                    (count, first, _) = nearer;
+                    continue;
+                }
+                // Several: pushed farthest first (insertion sort, ties in lane order), and the
+                // nearest, on top, taken off again.
+                let base = top;
+                let mut rest = hits;
+                while rest != 0 {
+                    let e = entry(rest.trailing_zeros() as usize);
+                    rest &= rest - 1;
+                    let mut k = top;
+                    while k > base && stack[k - 1].2 < e.2 {
+                        stack[k] = stack[k - 1];
+                        k -= 1;
+                    }
+                    stack[k] = e;
+                    top += 1;
+                }
+                top -= 1;
+                (count, first, _) = stack[top];
                 continue;
             }
-            note::<TRACED>(ctx, |t| pushed(t, hits.count_ones()));
-            if top + 4 > stack.len() {
-                ctx.fail_traversal(first);
+        } else {
+            // A pair the copy does not hold: read from memory (a bad address faults), one level.
+            let Some(w) = ctx.load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64) else {
+                return;
+            };
+            let pair = Pair::from_words(&w);
+            reads.visited += 2;
+            note::<TRACED>(ctx, |t| (0..2).for_each(|_| t.routine(Routine::BoxTest)));
+            let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(&pair, t_max);
+            if hits != 0 {
+                note::<TRACED>(ctx, |t| {
+                    pushed(t, hits.count_ones());
+                    t.routine(Routine::TraversalPop);
+                });
+                if top + 2 > stack.len() {
+                    ctx.fail_traversal(first);
+                    return;
+                }
+                let [(a6, a7), (b6, b7)] = pair.children;
+                let (a, b) = ((a6, a7, near.x), (b6, b7, near.z));
+                let (farther, nearer) = if near.z < near.x { (a, b) } else { (b, a) };
+                (count, first, _) = match hits {
+                    1 => a,
+                    4 => b,
+                    // both: the farther child waits
+                    _ => {
+                        stack[top] = farther;
+                        top += 1;
+                        nearer
+                    }
+                };
+                continue;
+            }
+        }
+        // The next node on the stack that the ray enters before the closest hit so far.
+        loop {
+            if top == 0 {
                 return;
             }
-            let near = near.to_array();
-            let entry = |lane: usize| (quad.entries[lane].0, quad.entries[lane].1, near[lane]);
-            let first_lane = hits.trailing_zeros() as usize;
-            if hits.is_power_of_two() {
-                stack[top] = entry(first_lane);
-                top += 1;
-                continue;
-            }
-            let rest = hits & (hits - 1);
-            if rest.is_power_of_two() {
-                // two: the nearer on top (the later lane on a tie, as the sort below does)
-                let (a, b) = (entry(first_lane), entry(rest.trailing_zeros() as usize));
-                let (below, above) = if a.2 < b.2 { (b, a) } else { (a, b) };
-                stack[top] = below;
-                stack[top + 1] = above;
-                top += 2;
-                continue;
-            }
-            // Several: pushed farthest first, so that the nearest is on top (insertion sort,
-            // ties in lane order).
-            let base = top;
-            let mut rest = hits;
-            while rest != 0 {
-                let e = entry(rest.trailing_zeros() as usize);
-                rest &= rest - 1;
-                let mut k = top;
-                while k > base && stack[k - 1].2 < e.2 {
-                    stack[k] = stack[k - 1];
-                    k -= 1;
-                }
-                stack[k] = e;
-                top += 1;
-            }
-            continue;
-        }
-        // A pair the copy does not hold: read from memory (a bad address faults), one level.
-        let Some(w) = ctx.load_record::<{ 2 * NODE_WORDS }>(start + NODE_WORDS as i64 * first as i64) else {
-            return;
-        };
-        let pair = Pair::from_words(&w);
-        reads.visited += 2;
-        note::<TRACED>(ctx, |t| (0..2).for_each(|_| t.routine(Routine::BoxTest)));
-        let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(&pair, t_max);
-        if hits == 0 {
-            continue;
-        }
-        note::<TRACED>(ctx, |t| pushed(t, hits.count_ones()));
-        if top + 2 > stack.len() {
-            ctx.fail_traversal(first);
-            return;
-        }
-        let [(a6, a7), (b6, b7)] = pair.children;
-        let (a, b) = ((a6, a7, near.x), (b6, b7, near.z));
-        let (far, near) = if near.z < near.x { (a, b) } else { (b, a) };
-        match hits {
-            1 => stack[top] = a,
-            4 => stack[top] = b,
-            // both: the farther child below the nearer one
-            _ => {
-                stack[top] = far;
-                top += 1;
-                stack[top] = near;
+            top -= 1;
+            note::<TRACED>(ctx, |t| t.routine(Routine::TraversalPop));
+            let near;
+            (count, first, near) = stack[top];
+            if near <= t_max {
+                break;
             }
         }
-        top += 1;
     }
 }
 

@@ -19,6 +19,11 @@
 //! counters, so that same bounds check sends each access of a timed run to the out-of-line
 //! code that records it. `trax_rand`, the atomics and `printf` are taken into the trace from
 //! their counters in [`Stats`] whenever the trace records something.
+//!
+//! The header's words, which kernels read more than any others, come from the copy the run
+//! decoded ([`bvh::Decoded`]; the header is read-only while a kernel runs) and are counted
+//! without the table lookup. A timed run's contexts have no copy, so their header loads take
+//! the table's path and are traced.
 
 use std::fmt::Write as _;
 
@@ -93,6 +98,9 @@ pub struct ThreadContext<'m> {
     /// Per word, its region's [`RegionKind::index`]: `machine`'s own table, or in a timed run
     /// [`traced_kinds`].
     kinds: &'m [u8],
+    /// The header's words as the run decoded them ([`bvh::Decoded`]); empty in a timed run,
+    /// whose every load goes through `kinds`.
+    header: &'m [u32],
     pixel: Pixel,
     hw: HardwareThread,
     rng: TraxRng,
@@ -123,6 +131,7 @@ impl<'m> ThreadContext<'m> {
             machine,
             decoded,
             kinds: traced.unwrap_or(machine.regions().kinds()),
+            header: if traced.is_some() { &[] } else { &decoded.header },
             pixel,
             hw,
             rng: TraxRng::for_pixel_pass(seed, index, pass),
@@ -224,6 +233,12 @@ impl<'m> ThreadContext<'m> {
     #[inline]
     fn load(&mut self, base: i32, offset: i32) -> u32 {
         let addr = base as i64 + offset as i64;
+        // The header, read-only while a kernel runs, from the run's copy: the same word and the
+        // same count, without the region lookup.
+        if let Some(&w) = usize::try_from(addr).ok().and_then(|a| self.header.get(a)) {
+            self.stats.loads.0[RegionKind::Header.index()] += 1;
+            return w;
+        }
         match self.machine.memory().get(addr) {
             Some(w) => {
                 let kind = self.kind(addr as u32);
