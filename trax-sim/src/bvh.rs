@@ -238,11 +238,10 @@ impl Pair {
 /// The grandchildren of a node, for a four-wide slab test: for each of the node's two
 /// children (lanes 0-1 and 2-3), the child's own two children if it is an interior node,
 /// else the child itself (a leaf) in the first of its lanes. Boxes grown as in [`Pair`],
-/// one lane a box: `lo[axis]`, `hi[axis]`.
+/// one lane a box: `planes[axis][0]` the low planes, `planes[axis][1]` the high ones.
 #[derive(Clone, Copy, Debug, Default)]
 struct Quad {
-    lo: [Vec4; 3],
-    hi: [Vec4; 3],
+    planes: [[Vec4; 2]; 3],
     /// Words 6 and 7 of the node in each lane.
     entries: [(u32, u32); 4],
     /// Bit `k` set if lane `k` holds a node.
@@ -287,17 +286,18 @@ impl Quad {
                 }
             }
         }
-        q.lo = lo.map(Vec4::from_array);
-        q.hi = hi.map(Vec4::from_array);
+        q.planes = [0, 1, 2].map(|k| [Vec4::from_array(lo[k]), Vec4::from_array(hi[k])]);
         Some(q)
     }
 }
 
-/// One triangle (11 words) as the triangle test uses them: its f32 corners (for the normal),
-/// the f64 corner and edges (for [`moller_trumbore`]), its id (word 9) and material (word 10).
+/// One triangle (11 words) as the triangle test uses them: its unit geometric normal
+/// `(p1 - p0) x (p2 - p0)` (zero for a degenerate triangle), worked out once in f32 as a kernel
+/// would, the f64 corner and edges (for [`moller_trumbore`]), its id (word 9) and material
+/// (word 10).
 #[derive(Clone, Copy, Debug)]
 struct Tri {
-    p: [Vec3; 3],
+    normal: Vec3,
     f64: (DVec3, DVec3, DVec3),
     id: u32,
     material: u32,
@@ -308,7 +308,12 @@ impl Tri {
         let v = |k: usize| Vec3::new(f32::from_bits(w[k]), f32::from_bits(w[k + 1]), f32::from_bits(w[k + 2]));
         let p = [v(0), v(3), v(6)];
         let p0 = p[0].as_dvec3();
-        Tri { p, f64: (p0, p[1].as_dvec3() - p0, p[2].as_dvec3() - p0), id: w[9], material: w[10] }
+        Tri {
+            normal: (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero(),
+            f64: (p0, p[1].as_dvec3() - p0, p[2].as_dvec3() - p0),
+            id: w[9],
+            material: w[10],
+        }
     }
 }
 
@@ -390,6 +395,9 @@ struct SlabRay {
     /// Per axis: the origin and `1 / dir` in every lane, and what a lane's `0 * inf` stands for
     /// (see [`SlabRay::enter_pair`]).
     axes: [(Vec4, Vec4, Vec4); 3],
+    /// Per axis, which planes of a [`Quad`] the ray meets first: 1 (the high ones) if it moves
+    /// toward lower coordinates (`1 / dir` negative, -0 and -inf included), else 0.
+    near_side: [usize; 3],
     t_min: Vec4,
     /// Whether a lane can be NaN: `1 / dir` is infinite on some axis (or the origin is not
     /// finite). Otherwise the NaN repair is skipped, which changes no result.
@@ -408,6 +416,7 @@ impl SlabRay {
                 axis(origin.yyyy(), inv_dir.yyyy()),
                 axis(origin.zzzz(), inv_dir.zzzz()),
             ],
+            near_side: inv_dir.xyz().to_array().map(|inv| inv.is_sign_negative() as usize),
             t_min: Vec4::splat(ray.t_min),
             nan_possible: !(inv_dir.is_finite() && origin.is_finite()),
         }
@@ -438,23 +447,26 @@ impl SlabRay {
 
 impl SlabRay {
     /// [`SlabRay::enter_pair`] for the four boxes of `quad`: bit `k` of the mask for lane `k`,
-    /// and where the ray enters each box. Each box's numbers are those a pair test gives it.
+    /// and where the ray enters each box. Each box's numbers are those a pair test gives it:
+    /// the planes the ray meets first along an axis are known from the sign of its direction
+    /// ([`SlabRay::near_side`]), so the distance to them is the smaller of the two, which a
+    /// pair test picks with a min.
     #[inline(always)]
     fn enter_quad<const NAN_POSSIBLE: bool>(&self, quad: &Quad, t_max: f32) -> (u32, Vec4) {
         let axis = |k: usize| {
-            let (o, inv, zero_dir) = self.axes[k];
-            let t0 = (quad.lo[k] - o) * inv;
-            let t1 = (quad.hi[k] - o) * inv;
+            let (o, inv, _) = self.axes[k];
+            let side = self.near_side[k];
+            let near = (quad.planes[k][side] - o) * inv;
+            let far = (quad.planes[k][1 - side] - o) * inv;
             // as in `enter_pair`: a near plane's NaN stands for -inf, a far one's for +inf
-            let (t0, t1) = if NAN_POSSIBLE {
+            if NAN_POSSIBLE {
                 (
-                    Vec4::select(t0.is_nan_mask(), zero_dir.xxxx(), t0),
-                    Vec4::select(t1.is_nan_mask(), zero_dir.yyyy(), t1),
+                    Vec4::select(near.is_nan_mask(), Vec4::NEG_INFINITY, near),
+                    Vec4::select(far.is_nan_mask(), Vec4::INFINITY, far),
                 )
             } else {
-                (t0, t1)
-            };
-            (t0.min(t1), t0.max(t1))
+                (near, far)
+            }
         };
         let ((near_x, far_x), (near_y, far_y), (near_z, far_z)) = (axis(0), axis(1), axis(2));
         let near = near_x.max(near_y).max(near_z);
@@ -712,13 +724,12 @@ trait LeafVisitor {
     fn triangle(&mut self, addr: u32, tri: &Tri, t_max: f32) -> (f32, bool);
 }
 
-/// The closest hit so far, with its triangle's two edges: the normal is worked out once, for
-/// the hit that wins, rather than for every candidate.
+/// The closest hit so far.
 struct Closest {
     o: DVec3,
     d: DVec3,
     t_min: f32,
-    best: Option<(Hit, Vec3, Vec3)>,
+    best: Option<Hit>,
 }
 
 impl LeafVisitor for Closest {
@@ -728,22 +739,14 @@ impl LeafVisitor for Closest {
         let limit = if self.best.is_some() { t_max.next_up() } else { t_max };
         if let Some((t, b1, b2)) = moller_trumbore(self.o, self.d, self.t_min, tri.f64, limit) {
             match self.best {
-                Some((b, ..)) if b.t < t || (b.t == t && b.triangle <= tri.id) => {}
+                Some(b) if b.t < t || (b.t == t && b.triangle <= tri.id) => {}
                 _ => {
-                    let hit = Hit {
-                        t,
-                        triangle: tri.id,
-                        triangle_address: addr,
-                        material: tri.material,
-                        normal: Vec3::ZERO,
-                        b1,
-                        b2,
-                    };
-                    self.best = Some((hit, tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
+                    let (triangle, material, normal) = (tri.id, tri.material, tri.normal);
+                    self.best = Some(Hit { t, triangle, triangle_address: addr, material, normal, b1, b2 });
                 }
             }
         }
-        (self.best.map_or(t_max, |(b, ..)| b.t), false)
+        (self.best.map_or(t_max, |b| b.t), false)
     }
 }
 
@@ -798,7 +801,7 @@ fn closest_hit<const TRACED: bool>(ctx: &mut ThreadContext<'_>, ray: &Ray) -> Op
     if closest.best.is_some() {
         note::<TRACED>(ctx, |t| t.routine(Routine::HitNormal));
     }
-    closest.best.map(|(hit, e1, e2)| Hit { normal: e1.cross(e2).normalize_or_zero(), ..hit })
+    closest.best
 }
 
 #[inline(always)]

@@ -26,6 +26,7 @@
 //! the table's path and are traced.
 
 use std::fmt::Write as _;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::Vec3;
 
@@ -98,6 +99,8 @@ pub struct ThreadContext<'m> {
     /// Per word, its region's [`RegionKind::index`]: `machine`'s own table, or in a timed run
     /// [`traced_kinds`].
     kinds: &'m [u8],
+    /// `machine`'s memory words.
+    words: &'m [AtomicU32],
     /// The header's words as the run decoded them ([`bvh::Decoded`]); empty in a timed run,
     /// whose every load goes through `kinds`.
     header: &'m [u32],
@@ -131,6 +134,7 @@ impl<'m> ThreadContext<'m> {
             machine,
             decoded,
             kinds: traced.unwrap_or(machine.regions().kinds()),
+            words: machine.memory().words(),
             header: if traced.is_some() { &[] } else { &decoded.header },
             pixel,
             hw,
@@ -239,13 +243,24 @@ impl<'m> ThreadContext<'m> {
             self.stats.loads.0[RegionKind::Header.index()] += 1;
             return w;
         }
+        // Any other word of a region, counted in it; the rest (a timed run's, a word the
+        // region table does not cover, an address outside memory) out of line.
+        if let Ok(i) = usize::try_from(addr)
+            && let (Some(w), Some(&kind)) = (self.words.get(i), self.kinds.get(i))
+            && let Some(n) = self.stats.loads.0.get_mut(kind as usize)
+        {
+            *n += 1;
+            return w.load(Ordering::Relaxed);
+        }
+        self.load_elsewhere(addr)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn load_elsewhere(&mut self, addr: i64) -> u32 {
         match self.machine.memory().get(addr) {
             Some(w) => {
-                let kind = self.kind(addr as u32);
-                match self.stats.loads.0.get_mut(kind) {
-                    Some(n) => *n += 1,
-                    None => self.count_loads_word_by_word(addr as u32, 1),
-                }
+                self.count_loads_word_by_word(addr as u32, 1);
                 w
             }
             None => {
@@ -306,13 +321,25 @@ impl<'m> ThreadContext<'m> {
     /// otherwise. `None` (and a fault) if the record leaves memory.
     #[inline]
     pub(crate) fn load_record<const N: usize>(&mut self, addr: i64) -> Option<[u32; N]> {
+        if let Ok(i) = usize::try_from(addr)
+            && let Some(words) = i.checked_add(N).and_then(|end| self.words.get(i..end))
+            && let (Some(&first), Some(&last)) = (self.kinds.get(i), self.kinds.get(i + N - 1))
+            && first == last
+            && first as usize != RegionKind::Unassigned.index()
+            && let Some(n) = self.stats.loads.0.get_mut(first as usize)
+        {
+            *n += N as u64;
+            return Some(std::array::from_fn(|k| words[k].load(Ordering::Relaxed)));
+        }
+        self.load_record_elsewhere(addr)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn load_record_elsewhere<const N: usize>(&mut self, addr: i64) -> Option<[u32; N]> {
         match self.machine.memory().get_n::<N>(addr) {
             Some(words) => {
-                let (first, last) = (self.kind(addr as u32), self.kind((addr as u32) + (N as u32 - 1)));
-                match self.stats.loads.0.get_mut(first) {
-                    Some(n) if first == last && first != RegionKind::Unassigned.index() => *n += N as u64,
-                    _ => self.count_loads_word_by_word(addr as u32, N as u32),
-                }
+                self.count_loads_word_by_word(addr as u32, N as u32);
                 Some(words)
             }
             None => {

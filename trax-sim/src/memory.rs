@@ -305,6 +305,12 @@ impl Memory {
         Some(std::array::from_fn(|k| slice[k].load(Ordering::Relaxed)))
     }
 
+    /// Every word, for the context's loads.
+    #[inline]
+    pub(crate) fn words(&self) -> &[AtomicU32] {
+        &self.words
+    }
+
     /// The words of `region` (empty if it does not lie inside memory), for readers that check
     /// a record against the region once and then read its words directly.
     #[inline]
