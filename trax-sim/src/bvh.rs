@@ -617,12 +617,7 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
             });
             let (hits, near) = slab.enter_quad::<NAN_POSSIBLE>(quad, t_max);
             if hits != 0 {
-                note::<TRACED>(ctx, |t| {
-                    pushed(t, hits.count_ones());
-                    t.routine(Routine::TraversalPop);
-                });
-                if top + 4 > stack.len() {
-                    ctx.fail_traversal(first);
+                if !entered::<TRACED>(ctx, hits, top + 4 <= stack.len(), first) {
                     return;
                 }
                 let near = near.to_array();
@@ -671,12 +666,7 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
             note::<TRACED>(ctx, |t| (0..2).for_each(|_| t.routine(Routine::BoxTest)));
             let (hits, near) = slab.enter_pair::<NAN_POSSIBLE>(&pair, t_max);
             if hits != 0 {
-                note::<TRACED>(ctx, |t| {
-                    pushed(t, hits.count_ones());
-                    t.routine(Routine::TraversalPop);
-                });
-                if top + 2 > stack.len() {
-                    ctx.fail_traversal(first);
+                if !entered::<TRACED>(ctx, hits, top + 2 <= stack.len(), first) {
                     return;
                 }
                 let [(a6, a7), (b6, b7)] = pair.children;
@@ -709,6 +699,21 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
             }
         }
     }
+}
+
+/// The children `hits` of `node` the ray meets, about to be pushed but for the nearest, which is
+/// visited next: in a timed run, the trace's pushes, ordering and pop; whether there is `room`
+/// on the stack for them (a fault if not).
+#[inline(always)]
+fn entered<const TRACED: bool>(ctx: &mut ThreadContext<'_>, hits: u32, room: bool, node: u32) -> bool {
+    note::<TRACED>(ctx, |t| {
+        pushed(t, hits.count_ones());
+        t.routine(Routine::TraversalPop);
+    });
+    if !room {
+        ctx.fail_traversal(node);
+    }
+    room
 }
 
 /// `n` children the ray meets, ordered nearest first and pushed.
