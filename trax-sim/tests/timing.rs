@@ -10,6 +10,7 @@ use common::noisy_kernel;
 use glam::Vec3;
 use trax_sim::layout::{Hardware, Settings, header};
 use trax_sim::machine::Machine;
+use trax_sim::memory::RegionKind;
 use trax_sim::prelude::*;
 use trax_sim::runner::{RunError, run_timed};
 use trax_sim::timing::UnitClass;
@@ -251,4 +252,50 @@ fn passes_replay_one_after_the_other_behind_a_barrier() {
     assert_eq!(r.instruction_mix.atomics, 800 + threads);
     assert!(r.issue.nop_other > 0, "threads waited at the barrier");
     assert_eq!(r.instruction_mix.stores, 400 + 3 * 400);
+}
+
+/// Every load is counted in the region of its word, and the same way in an untimed run (header
+/// words from the run's copy, other words through the region table) and a timed one (every
+/// load traced): a word and a three-word record at each end of every region, and a record that
+/// runs from a region's last word into whatever follows it.
+#[test]
+fn loads_count_in_the_region_of_every_word() {
+    let machine = cornell(Settings { width: 4, height: 4, num_samples: 1, ..Settings::default() });
+    let (regions, len) = (machine.regions().regions().to_vec(), machine.memory().len() as u32);
+    let mut reads = Vec::new();
+    for r in &regions {
+        reads.extend([(r.start, 1), (r.end - 1, 1), (r.end - 1, 3)]);
+        if r.len() >= 3 {
+            reads.extend([(r.start, 3), (r.end - 3, 3)]);
+        }
+    }
+    reads.retain(|&(at, n)| at + n <= len);
+    let mut expected = [0u64; RegionKind::COUNT];
+    for &(at, n) in &reads {
+        for a in at..at + n {
+            expected[machine.regions().classify(a).index()] += 1;
+        }
+    }
+    let words = machine.memory().snapshot(0, len as usize);
+    let kernel = |ctx: &mut ThreadContext, px: Pixel| {
+        if (px.i, px.j) != (0, 0) {
+            return;
+        }
+        for &(at, n) in &reads {
+            let got = if n == 1 {
+                vec![ctx.loadi(at as i32, 0) as u32]
+            } else {
+                ctx.load_vec3(at as i32, 0).to_array().map(f32::to_bits).to_vec()
+            };
+            assert_eq!(got, words[at as usize..(at + n) as usize], "the words at {at}");
+        }
+    };
+    let untimed = run(&machine, &kernel, &RunOptions::default(), None).unwrap();
+    for kind in RegionKind::ALL {
+        assert_eq!(untimed.stats.loads.get(kind), expected[kind.index()], "{kind}");
+    }
+    assert!(expected[RegionKind::Header.index()] > 0 && expected[RegionKind::Framebuffer.index()] > 0);
+    let (timed_result, report) = timed(&machine, &kernel, 1, &MachineConfig::default(), true, true);
+    assert_eq!(timed_result.stats.loads, untimed.stats.loads);
+    assert_eq!(report.instruction_mix.loads, untimed.stats.loads.total());
 }
