@@ -392,9 +392,8 @@ impl Decoded {
 
 /// Per-ray constants of the slab test (SIMD lanes).
 struct SlabRay {
-    /// Per axis: the origin and `1 / dir` in every lane, and what a lane's `0 * inf` stands for
-    /// (see [`SlabRay::enter_pair`]).
-    axes: [(Vec4, Vec4, Vec4); 3],
+    /// Per axis: the origin and `1 / dir` in every lane.
+    axes: [(Vec4, Vec4); 3],
     /// Per axis, which planes of a [`Quad`] the ray meets first: 1 (the high ones) if it moves
     /// toward lower coordinates (`1 / dir` negative, -0 and -inf included), else 0.
     near_side: [usize; 3],
@@ -409,13 +408,8 @@ impl SlabRay {
         // one lane an axis (the fourth is padding), so that the setup is SIMD too
         let origin = Vec4::from((ray.origin, 0.0));
         let inv_dir = Vec4::from((ray.dir, 1.0)).recip();
-        let axis = |o: Vec4, inv: Vec4| (o, inv, inv * LOW_HIGH);
         SlabRay {
-            axes: [
-                axis(origin.xxxx(), inv_dir.xxxx()),
-                axis(origin.yyyy(), inv_dir.yyyy()),
-                axis(origin.zzzz(), inv_dir.zzzz()),
-            ],
+            axes: [(origin.xxxx(), inv_dir.xxxx()), (origin.yyyy(), inv_dir.yyyy()), (origin.zzzz(), inv_dir.zzzz())],
             near_side: inv_dir.xyz().to_array().map(|inv| inv.is_sign_negative() as usize),
             t_min: Vec4::splat(ray.t_min),
             nan_possible: !(inv_dir.is_finite() && origin.is_finite()),
@@ -428,12 +422,12 @@ impl SlabRay {
     #[inline(always)]
     fn enter_pair<const NAN_POSSIBLE: bool>(&self, pair: &Pair, t_max: f32) -> (u32, Vec4) {
         let axis = |k: usize| {
-            let (o, inv, zero_dir) = self.axes[k];
+            let (o, inv) = self.axes[k];
             let t = (pair.planes[k] - o) * inv;
             // 0 * inf: the origin lies on a plane of an axis the ray does not move along; it is
             // inside that slab for every t, so the lane gets the infinity that leaves the other
             // plane's distance to decide: -inf for a near plane, +inf for a far one.
-            let t = if NAN_POSSIBLE { Vec4::select(t.is_nan_mask(), zero_dir, t) } else { t };
+            let t = if NAN_POSSIBLE { Vec4::select(t.is_nan_mask(), inv * LOW_HIGH, t) } else { t };
             let swapped = t.yxwz();
             (t.min(swapped), t.max(swapped))
         };
@@ -454,7 +448,7 @@ impl SlabRay {
     #[inline(always)]
     fn enter_quad<const NAN_POSSIBLE: bool>(&self, quad: &Quad, t_max: f32) -> (u32, Vec4) {
         let axis = |k: usize| {
-            let (o, inv, _) = self.axes[k];
+            let (o, inv) = self.axes[k];
             let side = self.near_side[k];
             let near = (quad.planes[k][side] - o) * inv;
             let far = (quad.planes[k][1 - side] - o) * inv;
@@ -694,6 +688,7 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
             note::<TRACED>(ctx, |t| t.routine(Routine::TraversalPop));
             let near;
             (count, first, near) = stack[top];
+            // (never NaN: a box test reports a hit only for `near <= far`)
             if near <= t_max {
                 break;
             }
