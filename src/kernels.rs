@@ -260,17 +260,12 @@ pub fn names() -> Vec<String> {
         .collect()
 }
 
-/// The camera-plane point of pixel (i, j)'s centre, as the lecture maps it.
-fn pixel_centre(ctx: &mut ThreadContext, px: Pixel) -> (f32, f32) {
-    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
-    (2.0 * (px.j as f32 - w / 2.0 + 0.5) / w, 2.0 * (px.i as f32 - h / 2.0 + 0.5) / h)
-}
-
 /// Runs `shade` on `--num-samples` rays through the pixel centre and stores the mean. The
 /// diagnostics do no anti-aliasing (that is step 01's lesson); repeating the ray only gives
 /// the benchmark a workload that grows with the sample count.
 fn centre_rays(ctx: &mut ThreadContext, px: Pixel, shade: fn(&mut ThreadContext, &Ray, Option<Hit>) -> Vec3) {
-    let (x, y) = pixel_centre(ctx, px);
+    // the camera-plane point of the pixel's centre, as step 01 maps it
+    let (x, y) = step01_pixel_sampling::pixel_centre(px.i, px.j, ctx.width() as u32, ctx.height() as u32);
     let n = ctx.num_samples();
     let mut sum = Vec3::ZERO;
     for _ in 0..n {
