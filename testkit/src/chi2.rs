@@ -62,8 +62,14 @@ impl std::fmt::Display for ChiSquare {
 /// Tests observed counts against expected counts (same total, up to rounding) at level `alpha`.
 pub fn chi_square_test(observed: &[f64], expected: &[f64], alpha: f64) -> ChiSquare {
     assert_eq!(observed.len(), expected.len(), "one expected count per cell");
-    let mut result =
-        ChiSquare { statistic: 0.0, degrees_of_freedom: 0, p_value: 0.0, alpha, impossible: None, table: String::new() };
+    let mut result = ChiSquare {
+        statistic: 0.0,
+        degrees_of_freedom: 0,
+        p_value: 0.0,
+        alpha,
+        impossible: None,
+        table: String::new(),
+    };
     for (k, (&o, &e)) in observed.iter().zip(expected).enumerate() {
         if e <= 0.0 && o > 0.0 {
             result.impossible = Some(format!("{o} sample(s) in cell {k}, whose expected count is zero"));
@@ -98,7 +104,6 @@ pub fn chi_square_test(observed: &[f64], expected: &[f64], alpha: f64) -> ChiSqu
     result.p_value = dist.sf(result.statistic);
     result
 }
-
 
 /// A rectangle `[u0, u1) x [v0, v1)` of some parameter plane, cut into `cols x rows` equal
 /// cells: the domain of a chi-square test. Samples are mapped to `(u, v)` by the test; the
@@ -232,7 +237,15 @@ impl Grid {
         let terms: Vec<f64> = observed
             .iter()
             .zip(expected)
-            .map(|(&o, &e)| if e > 0.0 { (o - e) * (o - e) / e } else if o > 0.0 { f64::INFINITY } else { 0.0 })
+            .map(|(&o, &e)| {
+                if e > 0.0 {
+                    (o - e) * (o - e) / e
+                } else if o > 0.0 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let mut sorted = terms.clone();
         sorted.sort_by(|a, b| b.total_cmp(a));
