@@ -16,10 +16,17 @@
 //! | +27 | aperture radius |
 //! | +28..+33 | left, right, bottom, top, near (= distance), far |
 //!
+//! simtrax's vectors hold doubles: the file's floats are widened, every vector above is
+//! computed in double precision and each word is rounded to a float only when it is stored.
+//! [`camera_block`] does the same operations in the same order (normalising by multiplying
+//! with `1 / sqrt(x² + y² + z²)`, `V` from the gaze as the file gives it, the two differences
+//! of the window and the aspect ratio in single precision, as simtrax's float members are), so
+//! its words are simtrax's, bit for bit.
+//!
 //! A kernel's pinhole ray through image-plane point (x, y), both in [-1, 1], is
 //! `dir = norm(gaze + U·x + V·y)` from the eye ([`crate::context::CameraView::make_ray`]).
 
-use glam::Vec3;
+use glam::DVec3;
 
 use crate::scene::View;
 
@@ -35,30 +42,45 @@ pub const UNIT_U: i32 = 21;
 pub const UNIT_V: i32 = 24;
 pub const APERTURE: i32 = 27;
 
+/// `v` scaled to unit length as simtrax's `unitVector` does: times `1 / sqrt(x² + y² + z²)`.
+fn unit(v: DVec3) -> DVec3 {
+    let k = 1.0 / (v.x * v.x + v.y * v.y + v.z * v.z).sqrt();
+    DVec3::new(v.x * k, v.y * k, v.z * k)
+}
+
+/// The cross product, component by component as simtrax's `cross` writes it.
+fn cross(a: DVec3, b: DVec3) -> DVec3 {
+    DVec3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
+}
+
 /// The camera block's 34 floats for `view`, with the given far distance.
 pub fn camera_block(view: &View, far: f32) -> [f32; CAMERA_WORDS] {
-    let gaze = view.gaze.normalize();
-    let w = -gaze;
-    let u = view.up.cross(w).normalize();
-    let v = w.cross(u).normalize();
+    let (eye, gaze) = (view.eye.as_dvec3(), view.gaze.as_dvec3());
+    let unit_gaze = unit(gaze);
+    let w = unit(-gaze);
+    let u = unit(cross(unit(view.up.as_dvec3()), w));
+    let v = unit(cross(w, u));
     let (l, r, b, t, d) = (view.left, view.right, view.bottom, view.top, view.distance);
-    let corner = view.eye + l * u + b * v + d * gaze;
-    let across = u * (r - l);
-    let up = v * (t - b);
+    let (l64, b64, d64) = (l as f64, b as f64, d as f64);
+    let corner = eye + u * l64 + v * b64 + unit_gaze * d64;
+    let big_u = u / d64;
+    // single precision, as simtrax's float members compute it
     let aspect = (r - l) / (t - b);
-    let big_u = u / d;
-    let big_v = big_u.cross(gaze).normalize() / d / aspect;
+    let big_v = unit(cross(big_u, gaze)) / d64 / aspect as f64;
+    let across = u * (r - l) as f64;
+    let up = v * (t - b) as f64;
+
     let mut out = [0.0f32; CAMERA_WORDS];
-    let mut put = |at: i32, x: Vec3| out[at as usize..at as usize + 3].copy_from_slice(&x.to_array());
-    put(EYE, view.eye);
+    let mut put = |at: i32, x: DVec3| out[at as usize..at as usize + 3].copy_from_slice(&x.as_vec3().to_array());
+    put(EYE, eye);
     put(CORNER, corner);
     put(ACROSS, across);
     put(UP, up);
-    put(GAZE, gaze);
+    put(GAZE, unit_gaze);
     put(U, big_u);
     put(V, big_v);
-    put(UNIT_U, u);
-    put(UNIT_V, v);
+    put(UNIT_U, unit(big_u));
+    put(UNIT_V, unit(big_v));
     out[APERTURE as usize] = view.aperture;
     out[28..34].copy_from_slice(&[l, r, b, t, d, far]);
     out
@@ -68,6 +90,7 @@ pub fn camera_block(view: &View, far: f32) -> [f32; CAMERA_WORDS] {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    use glam::Vec3;
 
     #[test]
     fn simtrax_sample_view() {
