@@ -105,7 +105,9 @@ fn records_hold_their_trax_meaning() {
     assert_eq!([f(78), f(79), f(80)], [0.5; 3]);
     assert_eq!((i(84), i(89), i(94)), (-1, -1, -1));
     assert_eq!(f(90), 1.5, "Ni in word 16");
-    assert_eq!([f(99 + 4), f(99 + 5), f(99 + 6)], [0.78; 3]);
+    // the appended grey, as simtrax writes it: illum 0, Ka = Kd = Ks = 0.78
+    assert_eq!(i(99), 0);
+    assert_eq!((1..10).map(|k| f(99 + k)).collect::<Vec<_>>(), [0.78; 9]);
     // emission table
     assert_eq!([f(124), f(125), f(126)], [1.0, 2.0, 3.0]);
     assert_eq!([f(127), f(128), f(129)], [0.0; 3]);

@@ -32,14 +32,15 @@ pub struct Material {
 }
 
 impl Material {
-    /// The grey material TRaX appends after the MTL's materials: Kd = 0.78, nothing else.
+    /// The grey material TRaX appends after the MTL's materials (simtrax's `LoadMemory.cc`):
+    /// illum 0, Ka = Kd = Ks = 0.78, no emission. simtrax leaves its `Ni` word unset; ours is 1.
     pub fn default_grey() -> Self {
         Material {
             name: "(default grey)".to_string(),
             illum: 0,
-            ka: Vec3::ZERO,
+            ka: Vec3::splat(0.78),
             kd: Vec3::splat(0.78),
-            ks: Vec3::ZERO,
+            ks: Vec3::splat(0.78),
             ke: Vec3::ZERO,
             ni: 1.0,
         }
