@@ -30,6 +30,7 @@ pub mod bvh;
 pub mod camera;
 pub mod chi2;
 pub mod context;
+pub mod error;
 pub mod layout;
 pub mod machine;
 pub mod memory;

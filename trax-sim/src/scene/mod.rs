@@ -10,10 +10,11 @@ mod view;
 pub use obj::load_obj;
 pub use view::{parse_light, parse_view, read_light_file, read_view_file};
 
-use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use glam::Vec3;
+
+pub use crate::error::FileError;
 
 /// A material as the MTL file gives it. The default grey material that TRaX appends is not
 /// in [`Scene::materials`]; [`crate::layout`] appends it.
@@ -164,31 +165,9 @@ pub struct ScenePaths {
     pub light: Option<PathBuf>,
 }
 
-/// An error in a scene file, naming the file and, where there is one, the line.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SceneError {
-    pub path: PathBuf,
-    /// 1-based line number.
-    pub line: Option<usize>,
-    pub message: String,
-}
-
-impl SceneError {
-    pub fn new(path: &Path, line: Option<usize>, message: impl Into<String>) -> Self {
-        SceneError { path: path.to_path_buf(), line, message: message.into() }
-    }
-}
-
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(line) => write!(f, "{}:{}: {}", self.path.display(), line, self.message),
-            None => write!(f, "{}: {}", self.path.display(), self.message),
-        }
-    }
-}
-
-impl std::error::Error for SceneError {}
+/// An error in a scene file, naming the file and, where there is one, the line (the type
+/// every input file's reader reports, [`FileError`]).
+pub type SceneError = FileError;
 
 /// Loads a model with its view and light. See [`ScenePaths`] for how missing files are found.
 pub fn load_scene(paths: &ScenePaths) -> Result<Scene, SceneError> {

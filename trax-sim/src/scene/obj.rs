@@ -22,8 +22,8 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::view::{decode_text, read_text};
 use super::{Material, ObjModel, SceneError, SceneTriangle};
+use crate::error::{decode_text, read_text};
 
 /// Loads an OBJ model and the MTL libraries it names (relative to the OBJ's directory).
 ///

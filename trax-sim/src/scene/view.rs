@@ -8,6 +8,7 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::{PointLight, SceneError, View};
+use crate::error::read_text;
 
 /// The fifteen numbers of a view file, in file order.
 const VIEW_FIELDS: [&str; 15] = [
@@ -33,26 +34,6 @@ const VIEW_FIELDS: [&str; 15] = [
 struct Number {
     value: f32,
     line: usize,
-}
-
-/// Reads the text of a scene file, turning I/O and encoding errors into [`SceneError`]s.
-pub(super) fn read_text(path: &Path) -> Result<String, SceneError> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::new(path, None, format!("cannot read the file: {e}")))?;
-    decode_text(bytes, path)
-}
-
-/// Turns the bytes of a scene file into text, naming the line of a byte that is not UTF-8.
-pub(super) fn decode_text(bytes: Vec<u8>, path: &Path) -> Result<String, SceneError> {
-    let mut text = String::from_utf8(bytes).map_err(|e| {
-        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        let line = 1 + valid.iter().filter(|&&b| b == b'\n').count();
-        SceneError::new(path, Some(line), "the file is not valid UTF-8 text")
-    })?;
-    // A byte-order mark is not part of the first line.
-    if text.starts_with('\u{feff}') {
-        text.drain(..'\u{feff}'.len_utf8());
-    }
-    Ok(text)
 }
 
 /// The part of a line before a `#` comment.

@@ -32,8 +32,7 @@
 //!
 //! Every error names the file and, where there is one, the line. No input makes the reader panic.
 
-use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 
@@ -127,14 +126,7 @@ impl MachineConfig {
 
     /// Reads a config file. I/O and encoding errors name the file.
     pub fn from_file(path: &Path) -> Result<MachineConfig, ConfigError> {
-        let bytes =
-            std::fs::read(path).map_err(|e| ConfigError::new(path, None, format!("cannot read the file: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-            let line = 1 + valid.iter().filter(|&&b| b == b'\n').count();
-            ConfigError::new(path, Some(line), "the file is not valid UTF-8 text")
-        })?;
-        MachineConfig::parse(&text, path)
+        MachineConfig::parse(&crate::error::read_text(path)?, path)
     }
 
     /// Parses the text of a config file; `path` names it in errors and becomes the [`source`](Self::source).
@@ -247,31 +239,9 @@ impl Default for MachineConfig {
 /// What a file that leaves out `DEBUG` gets.
 const DEFAULT_DEBUG: UnitConfig = UnitConfig::new(1, 100);
 
-/// A config file that could not be read, with where and why.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ConfigError {
-    pub path: PathBuf,
-    /// 1-based line number, when the problem is on one line.
-    pub line: Option<usize>,
-    pub message: String,
-}
-
-impl ConfigError {
-    pub fn new(path: &Path, line: Option<usize>, message: impl Into<String>) -> Self {
-        ConfigError { path: path.to_path_buf(), line, message: message.into() }
-    }
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(line) => write!(f, "{}:{}: {}", self.path.display(), line, self.message),
-            None => write!(f, "{}: {}", self.path.display(), self.message),
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}
+/// A config file that could not be read, with where and why (the type every input file's
+/// reader reports, [`FileError`](crate::error::FileError)).
+pub type ConfigError = crate::error::FileError;
 
 /// The names a config file may use, for error messages.
 const KNOWN_NAMES: &str =
@@ -576,6 +546,7 @@ fn unknown_name(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     fn configs_dir() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs")
