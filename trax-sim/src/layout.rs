@@ -454,7 +454,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
         .iter()
         .map(|&src| {
             let m = scene.triangles[src as usize].material as usize;
-            materials.get(m).is_some_and(|m| m.ke.max_element() > 0.0)
+            materials.get(m).is_some_and(|m| m.emission.max_element() > 0.0)
         })
         .collect();
     if flat.depth > bvh::MAX_DEPTH {
@@ -537,7 +537,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
         for tex in [10, 15, 20] {
             memory.write_i32s(base + tex, &[-1]);
         }
-        memory.write_f32s(layout.emission as usize + 3 * id, &m.ke.to_array());
+        memory.write_f32s(layout.emission as usize + 3 * id, &m.emission.to_array());
     }
 
     for k in 0..flat.nodes.len() {

@@ -94,9 +94,9 @@ fn material_colours() {
     assert_eq!(m("red").kd, Vec3::new(0.63, 0.065, 0.05));
     assert_eq!(m("green").kd, Vec3::new(0.14, 0.45, 0.091));
     assert_eq!(m("light").kd, Vec3::ZERO);
-    assert_eq!(m("light").ke, Vec3::new(17.0, 12.0, 4.0));
+    assert_eq!(m("light").emission, Vec3::new(17.0, 12.0, 4.0));
     for name in ["white", "red", "green"] {
-        assert_eq!(m(name).ke, Vec3::ZERO, "{name} must not emit");
+        assert_eq!(m(name).emission, Vec3::ZERO, "{name} must not emit");
         assert_eq!(m(name).ks, Vec3::ZERO, "{name} is Lambertian");
     }
 }
@@ -182,7 +182,7 @@ fn point_light_matches_the_area_light() {
     let lights: Vec<_> = scene.triangles.iter().filter(|t| t.material == light).collect();
     let light_area: f32 = lights.iter().map(|t| area(t)).sum();
     let centre = lights.iter().map(|t| centroid(t) * area(t)).sum::<Vec3>() / light_area;
-    let ke = scene.materials[light as usize].ke;
+    let ke = scene.materials[light as usize].emission;
 
     assert_eq!(scene.light.intensity, Vec3::new(232050.0, 163800.0, 54600.0));
     let expected = ke * light_area;

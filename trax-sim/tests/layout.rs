@@ -12,7 +12,7 @@ use trax_sim::scene::{ScenePaths, load_scene};
 /// One triangle, one MTL material, a 4x2 image.
 fn machine() -> Machine {
     let mut scene = common::scene(&[[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]]);
-    scene.materials[0].ke = Vec3::new(1.0, 2.0, 3.0);
+    scene.materials[0].emission = Vec3::new(1.0, 2.0, 3.0);
     let settings = Settings {
         width: 4,
         height: 2,

@@ -332,7 +332,7 @@ fn kd_with_one_number_is_grey() {
     let m = &model.materials[0];
     assert_eq!(m.name, "grey");
     assert_eq!(m.kd, Vec3::splat(0.5));
-    assert_eq!(m.ke, Vec3::splat(2.0));
+    assert_eq!(m.emission, Vec3::splat(2.0));
     // Missing values take their defaults.
     assert_eq!((m.ka, m.ks, m.ni, m.illum), (Vec3::ZERO, Vec3::ZERO, 1.0, 0));
     assert_eq!(model.triangles[0].material, 0);
@@ -401,7 +401,7 @@ fn mtl_values_are_read() {
     assert_eq!(m.ka, Vec3::new(0.1, 0.2, 0.3));
     assert_eq!(m.kd, Vec3::new(0.4, 0.5, 0.6));
     assert_eq!(m.ks, Vec3::ONE);
-    assert_eq!(m.ke, Vec3::ZERO);
+    assert_eq!(m.emission, Vec3::ZERO);
     assert_eq!(m.ni, 1.5);
 }
 

@@ -14,7 +14,7 @@ fn strip(x0: f32, x1: f32, material: u32) -> [SceneTriangle; 2] {
 }
 
 fn emitter(name: &str, ke: Vec3) -> Material {
-    Material { name: name.into(), kd: Vec3::ZERO, ke, ..Material::default_grey() }
+    Material { name: name.into(), kd: Vec3::ZERO, emission: ke, ..Material::default_grey() }
 }
 
 /// The camera at the origin looks down -z at the plane z = -1, where image-plane (x, y) is

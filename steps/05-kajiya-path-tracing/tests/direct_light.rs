@@ -35,7 +35,7 @@ fn scene(point: PointLight, eye: Vec3, gaze: Vec3) -> Scene {
     let mut triangles = SceneTriangle::floor(Vec3::new(0.0, 0.0, 0.0), 10.0, 0).to_vec();
     triangles.push(SceneTriangle::new(light_triangle(), 1));
     let floor = Material { kd: FLOOR_KD, ..Material::default_grey() };
-    let light = Material { kd: Vec3::ZERO, ke: KE, name: "light".into(), ..Material::default_grey() };
+    let light = Material { kd: Vec3::ZERO, emission: KE, name: "light".into(), ..Material::default_grey() };
     let up = if gaze.y.abs() > 0.5 { Vec3::Z } else { Vec3::Y };
     Scene::in_memory(triangles, vec![floor, light], View::pinhole(eye, gaze, up, 1e5), point)
 }

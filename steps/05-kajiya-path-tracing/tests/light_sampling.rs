@@ -111,7 +111,7 @@ fn emitters_scene() -> Scene {
     )
     .to_vec();
     triangles.extend([tri(0.0, 1.0, 2.0), tri(3.0, 2.0, 2.0), tri(-6.0, 2.0, 5.0)]);
-    let light = Material { kd: Vec3::ZERO, ke: Vec3::ONE, name: "light".into(), ..Material::default_grey() };
+    let light = Material { kd: Vec3::ZERO, emission: Vec3::ONE, name: "light".into(), ..Material::default_grey() };
     Scene::in_memory(
         triangles,
         vec![Material::default_grey(), light],

@@ -52,7 +52,7 @@ fn glowing_box(albedo: f32) -> Scene {
         let centre = (t.p[0] + t.p[1] + t.p[2]) / 3.0;
         assert!(t.geometric_normal().dot(-centre) > 0.0, "a wall faces out of the box");
     }
-    let material = Material { kd: Vec3::splat(albedo), ke: Vec3::ONE, ..Material::default_grey() };
+    let material = Material { kd: Vec3::splat(albedo), emission: Vec3::ONE, ..Material::default_grey() };
     Scene::in_memory(
         triangles,
         vec![material],

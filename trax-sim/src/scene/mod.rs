@@ -26,8 +26,8 @@ pub struct Material {
     pub ka: Vec3,
     pub kd: Vec3,
     pub ks: Vec3,
-    /// MTL `Ke`: emitted radiance. TRaX drops it; we keep it in the emission table.
-    pub ke: Vec3,
+    /// Emitted radiance, MTL `Ke`. TRaX drops it; we keep it in the emission table.
+    pub emission: Vec3,
     /// MTL `Ni`, the index of refraction (TRaX stores it in word 16).
     pub ni: f32,
 }
@@ -42,7 +42,7 @@ impl Material {
             ka: Vec3::splat(0.78),
             kd: Vec3::splat(0.78),
             ks: Vec3::splat(0.78),
-            ke: Vec3::ZERO,
+            emission: Vec3::ZERO,
             ni: 1.0,
         }
     }

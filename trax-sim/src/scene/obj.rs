@@ -138,7 +138,7 @@ fn convert_material(m: tobj::Material) -> Material {
         ka: v(m.ambient),
         kd: v(m.diffuse),
         ks: v(m.specular),
-        ke: v(m.emissive),
+        emission: v(m.emissive),
         ni: m.optical_density.unwrap_or(1.0),
     }
 }

@@ -6,8 +6,8 @@ use trax_sim::prelude::{Pixel, Ray, ThreadContext};
 use trax_sim::scene::{Material, PointLight, Scene, SceneTriangle, View};
 
 /// A material with the given diffuse colour.
-pub fn material(name: &str, kd: Vec3, ke: Vec3) -> Material {
-    Material { name: name.into(), illum: 2, ka: Vec3::ZERO, kd, ks: Vec3::ZERO, ke, ni: 1.5 }
+pub fn material(name: &str, kd: Vec3, emission: Vec3) -> Material {
+    Material { name: name.into(), illum: 2, ka: Vec3::ZERO, kd, ks: Vec3::ZERO, emission, ni: 1.5 }
 }
 
 /// A camera at the origin looking down -z.
