@@ -4,7 +4,8 @@
 //! - [`render`]: run a kernel on a scene and get the framebuffer back, with the heap the kernel
 //!   asks for ([`RenderSpec`]).
 //! - [`stats`]: summaries of independent estimates, Student's t and Welch's t-tests, and the
-//!   Šidák and Bonferroni corrections for running many tests at one level.
+//!   Šidák and Bonferroni corrections for running many tests at one level, the exact binomial
+//!   test.
 //! - [`chi2`]: Pearson's chi-square test, and [`chi2::Grid`], a domain cut into cells (a
 //!   rectangle of the plane, the sphere of directions in `(cos θ, φ)`) with the expected counts
 //!   a pdf gives, and the table of observed against expected counts printed on failure.
@@ -22,4 +23,4 @@ pub mod stats;
 pub use chi2::{ChiSquare, Grid, chi_square_test};
 pub use image::rmse;
 pub use render::{RenderSpec, render, render_machine};
-pub use stats::{Summary, bonferroni, sidak, t_quantile, welch};
+pub use stats::{Summary, binomial_p_value, bonferroni, sidak, t_quantile, welch};

@@ -1,6 +1,6 @@
 //! Summaries of independent estimates, t-tests, and corrections for many tests.
 
-use statrs::distribution::{ContinuousCDF, StudentsT};
+use statrs::distribution::{Binomial, ContinuousCDF, DiscreteCDF, StudentsT};
 
 /// Mean, unbiased variance and count of a set of independent estimates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +73,16 @@ pub fn bonferroni(alpha: f64, tests: usize) -> f64 {
     alpha / tests as f64
 }
 
+/// The two-sided p-value of `successes` in `trials` independent trials that each succeed with
+/// probability `p` (the exact binomial test): twice the smaller tail, at most 1.
+pub fn binomial_p_value(successes: u64, trials: u64, p: f64) -> f64 {
+    assert!(successes <= trials, "{successes} successes in {trials} trials");
+    let dist = Binomial::new(p, trials).expect("a probability in [0, 1]");
+    let below = dist.cdf(successes);
+    let above = if successes == 0 { 1.0 } else { dist.sf(successes - 1) };
+    (2.0 * below.min(above)).min(1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -99,5 +109,16 @@ mod tests {
         let shifted = Summary { mean: s.mean + 10.0, ..s };
         let (t, critical) = welch(&shifted, &s, 0.01);
         assert!(t > critical);
+    }
+
+    #[test]
+    fn binomial_tails() {
+        // 10 fair coins: P(X <= 1) = 11 / 1024, so 1 head is rejected at 0.05, 3 heads is not
+        assert!((binomial_p_value(1, 10, 0.5) - 22.0 / 1024.0).abs() < 1e-12);
+        assert!((binomial_p_value(9, 10, 0.5) - 22.0 / 1024.0).abs() < 1e-12);
+        assert!(binomial_p_value(3, 10, 0.5) > 0.05);
+        assert_eq!(binomial_p_value(5, 10, 0.5), 1.0);
+        assert_eq!(binomial_p_value(0, 10, 0.0), 1.0);
+        assert!(binomial_p_value(0, 100, 0.25) < 1e-10);
     }
 }
