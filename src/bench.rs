@@ -12,6 +12,7 @@ use std::time::Duration;
 use clap::Args;
 use trax_sim::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::kernels;
 
 #[derive(Args, Debug, Clone)]
@@ -61,7 +62,7 @@ impl BenchResult {
 }
 
 /// The kernels `--step` names, or steps 05 and 06.
-pub fn entries(args: &BenchArgs) -> Result<Vec<kernels::Entry>, String> {
+pub fn entries(args: &BenchArgs) -> Result<Vec<kernels::Entry>> {
     if args.step.is_empty() {
         return ["5", "6"].iter().map(|k| kernels::find(k)).collect();
     }
@@ -69,21 +70,21 @@ pub fn entries(args: &BenchArgs) -> Result<Vec<kernels::Entry>, String> {
 }
 
 /// Times every kernel of [`entries`].
-pub fn bench(args: &BenchArgs) -> Result<Vec<BenchResult>, String> {
+pub fn bench(args: &BenchArgs) -> Result<Vec<BenchResult>> {
     if args.runs == 0 {
-        return Err("--runs 0: time at least one run".into());
+        return Err(Error::usage("--runs 0: time at least one run"));
     }
     args.path.validate()?;
     let entries = entries(args)?;
     for e in &entries {
         args.path.check_for(e)?;
     }
-    let scene =
-        load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() }).map_err(|e| e.to_string())?;
+    let scene = load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() })
+        .map_err(|e| Error::input(e.to_string()))?;
     entries.iter().map(|e| bench_one(args, e, &scene)).collect()
 }
 
-fn bench_one(args: &BenchArgs, entry: &kernels::Entry, scene: &trax_sim::scene::Scene) -> Result<BenchResult, String> {
+fn bench_one(args: &BenchArgs, entry: &kernels::Entry, scene: &trax_sim::scene::Scene) -> Result<BenchResult> {
     let settings = Settings {
         width: args.size,
         height: args.size,
@@ -96,19 +97,21 @@ fn bench_one(args: &BenchArgs, entry: &kernels::Entry, scene: &trax_sim::scene::
     let options = RunOptions { seed: 0, threads: args.threads };
     // warm-up: caches, page faults and the thread pool, on a small image
     let small = Settings { width: args.size.min(64), height: args.size.min(64), ..settings };
-    let machine =
-        Machine::load(scene, &crate::render::with_heap(small, kernel.as_ref())?).map_err(|e| e.to_string())?;
-    run(&machine, kernel.as_ref(), &options, None).map_err(|e| e.to_string())?;
+    let failed = |e: &dyn std::fmt::Display| Error::failed(e.to_string());
+    let machine = Machine::load(scene, &crate::render::with_heap(small, kernel.as_ref())?).map_err(|e| failed(&e))?;
+    run(&machine, kernel.as_ref(), &options, None).map_err(|e| failed(&e))?;
     let mut times = Vec::new();
     let mut stats = None;
     for _ in 0..args.runs {
-        let machine = Machine::load(scene, &settings).map_err(|e| e.to_string())?;
-        let r = run(&machine, kernel.as_ref(), &options, None).map_err(|e| e.to_string())?;
+        let machine = Machine::load(scene, &settings).map_err(|e| failed(&e))?;
+        let r = run(&machine, kernel.as_ref(), &options, None).map_err(|e| failed(&e))?;
         times.push(r.elapsed);
         if let Some(prev) = &stats
             && prev != &r.stats
         {
-            return Err("the benchmark's statistics changed between runs: the kernel is not deterministic".into());
+            return Err(Error::failed(
+                "the benchmark's statistics changed between runs: the kernel is not deterministic",
+            ));
         }
         stats = Some(r.stats);
     }

@@ -6,6 +6,8 @@ use step06_pure_path_tracing::tonemap::ToneMapKind;
 use trax_sim::layout::Settings;
 use trax_sim::prelude::*;
 
+use crate::error::{Error, Result};
+
 /// How the path-tracing steps end and branch their paths (flags of `render` and `bench`).
 #[derive(Args, Debug, Clone, Copy, PartialEq)]
 pub struct PathOptions {
@@ -31,14 +33,14 @@ impl Default for PathOptions {
 
 impl PathOptions {
     /// Checks the values (before anything is rendered).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         if self.gi_rays == 0 || self.gi_rays > 1 << 16 {
-            return Err(format!("--gi-rays {} is out of range: 1 to {}", self.gi_rays, 1 << 16));
+            return Err(Error::usage(format!("--gi-rays {} is out of range: 1 to {}", self.gi_rays, 1 << 16)));
         }
         if let Some(x) = self.min_attenuation
             && !(x.is_finite() && (0.0..1.0).contains(&x))
         {
-            return Err(format!("--min-attenuation {x} is out of range: a number in [0, 1)"));
+            return Err(Error::usage(format!("--min-attenuation {x} is out of range: a number in [0, 1)")));
         }
         Ok(())
     }
@@ -50,12 +52,12 @@ const GI_RAYS_KERNEL: &str = "kajiya-path-tracing";
 impl PathOptions {
     /// Checks that the options mean something for `entry`: `--gi-rays` is step 05's alone, and
     /// another kernel would ignore it silently.
-    pub fn check_for(&self, entry: &Entry) -> Result<(), String> {
+    pub fn check_for(&self, entry: &Entry) -> Result<()> {
         if self.gi_rays != 1 && entry.name != GI_RAYS_KERNEL {
-            return Err(format!(
+            return Err(Error::usage(format!(
                 "--gi-rays {}: only step 05 ({GI_RAYS_KERNEL}) branches its paths at the first hit; '{}' traces one path a sample",
                 self.gi_rays, entry.name
-            ));
+            )));
         }
         Ok(())
     }
@@ -240,13 +242,13 @@ pub fn default_entry() -> Entry {
 }
 
 /// Finds a kernel by lesson number or name.
-pub fn find(key: &str) -> Result<Entry, String> {
+pub fn find(key: &str) -> Result<Entry> {
     let key = key.trim();
     let number: Option<u32> = key.parse().ok();
     all()
         .into_iter()
         .find(|e| e.name == key || (number.is_some() && e.number == number))
-        .ok_or_else(|| format!("no kernel '{key}'; available: {}", names().join(", ")))
+        .ok_or_else(|| Error::usage(format!("no kernel '{key}'; available: {}", names().join(", "))))
 }
 
 /// "1 (pixel-sampling)", "eyelight", ... for messages.

@@ -5,9 +5,12 @@
 
 pub mod accumulate;
 pub mod bench;
+pub mod error;
 pub mod kernels;
 pub mod render;
 pub mod tonemap_cmd;
+
+pub use error::{Error, ErrorKind};
 
 use std::path::PathBuf;
 

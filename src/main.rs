@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
+use trax_course::error::{EXIT_INTERRUPTED, EXIT_STATUS_HELP, EXIT_SUCCESS, Result};
 use trax_course::{bench, kernels, render, tonemap_cmd};
 
 /// The TRaX path-tracing course: run a step's kernel on the simulated TRaX machine.
@@ -11,15 +12,20 @@ use trax_course::{bench, kernels, render, tonemap_cmd};
 /// With no command, `trax` renders the Cornell box with the most advanced step available
 /// and writes out.png and out.exr in the current directory.
 #[derive(Parser)]
-#[command(name = "trax", version, after_help = "Run `trax <COMMAND> --help` for a command's flags.")]
+#[command(name = "trax", version, after_help = top_level_help())]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
 }
 
+fn top_level_help() -> String {
+    format!("Run `trax <COMMAND> --help` for a command's flags.\n\n{EXIT_STATUS_HELP}")
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene with a kernel; write PREFIX.png, PREFIX.exr and a statistics report
+    #[command(after_help = EXIT_STATUS_HELP)]
     Render(Box<render::RenderArgs>),
     /// Time a fixed workload (Cornell box, 512x512, 64 samples a pixel, steps 05 and 06) and
     /// print camera samples/s and rays/s
@@ -34,12 +40,23 @@ enum Command {
 /// finished passes hold. A second Ctrl-C ends the process at once.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// The exit status of a render stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
-const EXIT_INTERRUPTED: u8 = 130;
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome = match cli.command.unwrap_or_else(|| Command::Render(Box::default())) {
+    let command = cli.command.unwrap_or_else(|| Command::Render(Box::default()));
+    match run(command) {
+        // a render stopped by Ctrl-C writes what it has and says so, but did not finish
+        Ok(()) if INTERRUPTED.load(Ordering::SeqCst) => ExitCode::from(EXIT_INTERRUPTED),
+        Ok(()) => ExitCode::from(EXIT_SUCCESS),
+        Err(e) => {
+            eprintln!("error: {e}");
+            // whatever failed after a Ctrl-C, the command was interrupted
+            ExitCode::from(if INTERRUPTED.load(Ordering::SeqCst) { EXIT_INTERRUPTED } else { e.exit_status() })
+        }
+    }
+}
+
+fn run(command: Command) -> Result<()> {
+    match command {
         Command::Render(args) => {
             let _ = ctrlc::set_handler(|| {
                 if INTERRUPTED.swap(true, Ordering::SeqCst) {
@@ -47,41 +64,23 @@ fn main() -> ExitCode {
                 }
                 eprintln!("\ninterrupted: finishing the current block of pixels (Ctrl-C again to quit now)");
             });
-            match render::render_with(&args, &INTERRUPTED) {
-                Ok(r) => {
-                    print!("{}", render::summary(&r));
-                    if INTERRUPTED.load(Ordering::SeqCst) {
-                        return ExitCode::from(EXIT_INTERRUPTED);
-                    }
-                    Ok(())
-                }
-                Err(message) if INTERRUPTED.load(Ordering::SeqCst) => {
-                    eprintln!("error: {message}");
-                    return ExitCode::from(EXIT_INTERRUPTED);
-                }
-                Err(message) => Err(message),
-            }
+            let r = render::render_with(&args, &INTERRUPTED)?;
+            print!("{}", render::summary(&r));
         }
-        Command::Bench(args) => bench::bench(&args).map(|r| print!("{}", bench::report_all(&args, &r))),
-        Command::Tonemap(args) => tonemap_cmd::tonemap_exr(&args).map(|op| {
+        Command::Bench(args) => print!("{}", bench::report_all(&args, &bench::bench(&args)?)),
+        Command::Tonemap(args) => {
+            let op = tonemap_cmd::tonemap_exr(&args)?;
             if let Some(before) = &args.before {
                 println!("Wrote {} (clamped)", before.display());
             }
             println!("Wrote {} ({})", args.output.display(), tonemap_cmd::describe(&op));
-        }),
+        }
         Command::Steps => {
             for e in kernels::all() {
                 let key = e.number.map_or(e.name.to_string(), |n| format!("{n:>2}  {}", e.name));
                 println!("{key:<28} {}", e.summary);
             }
-            Ok(())
-        }
-    };
-    match outcome {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
         }
     }
+    Ok(())
 }

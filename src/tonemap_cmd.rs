@@ -10,6 +10,8 @@ use glam::Vec3;
 use step06_pure_path_tracing::tonemap::{self, ToneMap, ToneMapKind};
 use trax_sim::output;
 
+use crate::error::{Error, Result};
+
 /// How a PNG is tone mapped.
 #[derive(Args, Debug, Clone, Default, PartialEq)]
 pub struct ToneMapFlags {
@@ -31,22 +33,22 @@ pub struct ToneMapFlags {
 impl ToneMapFlags {
     /// The operator asked for (`default` if none), after checking every flag: the error names
     /// the flag at fault.
-    pub fn kind(&self, default: ToneMapKind) -> Result<ToneMapKind, String> {
+    pub fn kind(&self, default: ToneMapKind) -> Result<ToneMapKind> {
         if let Some(x) = self.exposure
             && !(x.is_finite() && x > 0.0)
         {
-            return Err(format!("--exposure {x}: give a positive number"));
+            return Err(Error::usage(format!("--exposure {x}: give a positive number")));
         }
         if let Some(w) = self.white
             && !(w.is_finite() && w > 0.0)
         {
-            return Err(format!("--white {w}: give a positive number"));
+            return Err(Error::usage(format!("--white {w}: give a positive number")));
         }
         match &self.tonemap {
             None => Ok(default),
             Some(name) => ToneMapKind::parse(name).ok_or_else(|| {
                 let names: Vec<&str> = ToneMapKind::ALL.iter().map(|k| k.name()).collect();
-                format!("--tonemap {name}: no such operator; choose one of {}", names.join(", "))
+                Error::usage(format!("--tonemap {name}: no such operator; choose one of {}", names.join(", ")))
             }),
         }
     }
@@ -82,13 +84,13 @@ pub struct ToneMapArgs {
 }
 
 /// Reads, tone maps and writes; returns the operator used, for the report.
-pub fn tonemap_exr(args: &ToneMapArgs) -> Result<ToneMap, String> {
+pub fn tonemap_exr(args: &ToneMapArgs) -> Result<ToneMap> {
     let kind = args.tone.kind(ToneMapKind::Reinhard)?;
-    let (w, h, pixels) = output::read_exr(&args.input)?;
+    let (w, h, pixels) = output::read_exr(&args.input).map_err(Error::input)?;
     let op = args.tone.resolve(kind, &pixels);
     let write = |op: &ToneMap, path: &PathBuf| {
         output::write_png_pixels(w, h, &op.apply_image(&pixels), path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+            .map_err(|e| Error::failed(format!("cannot write {}: {e}", path.display())))
     };
     if let Some(before) = &args.before {
         write(&ToneMap::Clamp, before)?;

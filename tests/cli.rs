@@ -1,6 +1,7 @@
-//! The `trax` binary end to end: bad input gives a handled error (exit code 1, one
-//! `error: ` line naming the file and line, no panic, no image written); good input writes a
-//! PNG and an EXR of the requested size, deterministically whatever the host thread count.
+//! The `trax` binary end to end: bad input gives a handled error (one `error: ` line naming
+//! the file and line, no panic, no image written) whose exit status says its kind (1 for a bad
+//! file or a render that failed, 2 for a bad command line, 130 after Ctrl-C); good input writes
+//! a PNG and an EXR of the requested size, deterministically whatever the host thread count.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -131,17 +132,47 @@ fn assert_success(out: &Output) -> String {
     stderr(out)
 }
 
-/// Asserts a handled error: exit code 1, no panic, stderr starting with `error: `, and no
-/// image (nor a temporary file) under the output prefix of `dir`. Returns stderr.
+/// The exit statuses `trax --help` documents: a file that cannot be read or is malformed, or
+/// a render that failed; a bad command line (clap's own status for its errors); Ctrl-C.
+const FAILURE: i32 = 1;
+const USAGE: i32 = 2;
+const INTERRUPTED: i32 = 130;
+
+/// Asserts that the run succeeded and returns it.
 #[track_caller]
-fn assert_handled_error(out: &Output, dir: &TestDir) -> String {
+fn assert_ok(out: Output) -> Output {
+    assert_success(&out);
+    out
+}
+
+/// Asserts a handled error with exit status `status`: no panic, stderr starting with
+/// `error: `, and no image (nor a temporary file) under the output prefix of `dir`. Returns
+/// stderr.
+#[track_caller]
+fn assert_error(out: &Output, dir: &TestDir, status: i32) -> String {
     assert_no_panic(out);
     let err = stderr(out);
-    assert_eq!(out.status.code(), Some(1), "expected a handled error (exit code 1); stderr:\n{err}");
+    assert_eq!(out.status.code(), Some(status), "expected a handled error (exit status {status}); stderr:\n{err}");
     assert!(err.starts_with("error: "), "stderr does not start with `error: `:\n{err}");
     assert!(!stdout(out).contains("Wrote"), "stdout claims a write:\n{}", stdout(out));
     assert_no_output(dir);
     err
+}
+
+/// [`assert_error`] for a bad file or a failed render (exit status 1).
+#[track_caller]
+fn assert_handled_error(out: &Output, dir: &TestDir) -> String {
+    assert_error(out, dir, FAILURE)
+}
+
+/// [`assert_error`] for a bad command line (exit status 2).
+#[track_caller]
+fn assert_usage_error(out: &Output, dir: &TestDir) -> String {
+    assert_error(out, dir, USAGE)
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
 }
 
 /// Asserts that nothing named `out.*` (or a temporary `.out.*`) is in `dir`.
@@ -339,7 +370,7 @@ fn zero_sizes_counts_and_threads_are_errors_naming_the_flag() {
         (["--min-attenuation", "NaN"], ["--min-attenuation", "out of range"]),
     ] {
         let out = render(&dir, &args);
-        let err = assert_handled_error(&out, &dir);
+        let err = assert_usage_error(&out, &dir);
         assert_mentions(&err, &needles);
     }
 }
@@ -359,12 +390,45 @@ fn absurd_resolution_is_refused_quickly_without_allocating() {
 fn width_beyond_u32_is_a_usage_error() {
     let dir = TestDir::new("width-u32");
     let out = render(&dir, &["--width", "99999999999"]);
-    assert_no_panic(&out);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "expected clap's usage error (exit code 2); stderr:\n{err}");
-    assert!(err.starts_with("error: "), "stderr does not start with `error: `:\n{err}");
+    // clap's own error: the same exit status as ours for a value out of range
+    let err = assert_usage_error(&out, &dir);
     assert_mentions(&err, &["--width", "99999999999"]);
-    assert_no_output(&dir);
+    let err = assert_usage_error(&render(&dir, &["--width", "0"]), &dir);
+    assert_mentions(&err, &["width", "out of range"]);
+}
+
+/// One case of each kind of failure, with the exit status `trax --help` gives it (Ctrl-C's 130
+/// is tested with the Ctrl-C tests below).
+#[test]
+fn the_exit_status_says_what_kind_of_failure_it_was() {
+    let dir = TestDir::new("exit-status");
+    for args in [&["--help"][..], &["render", "--help"]] {
+        let help = stdout(&assert_ok(trax(&dir.path, args)));
+        assert_mentions(&help, &["Exit status:", "  1 ", "  2 ", "  130 ", "Ctrl-C", "out of range"]);
+    }
+    let missing = dir.path.join("missing.obj");
+    let config = dir.file("broken.config", "FPADD 2\n");
+    let afile = dir.file("afile", "not a directory\n");
+    let under_a_file = afile.join("report.json");
+    for (what, args, status) in [
+        ("a value out of range", vec!["--num-samples", "0"], USAGE),
+        ("a value clap cannot read", vec!["--seed", "seven"], USAGE),
+        ("an unknown flag", vec!["--no-such-flag"], USAGE),
+        ("an unknown kernel", vec!["--step", "nope"], USAGE),
+        ("flags that conflict", vec!["--timing", "--resume"], USAGE),
+        ("a missing model", vec!["--model", path_arg(&missing)], FAILURE),
+        ("a malformed config file", vec!["--config-file", path_arg(&config)], FAILURE),
+        ("no saved render to resume", vec!["--resume"], FAILURE),
+        ("an image the memory cannot hold", vec!["--width", "32768", "--height", "32768"], FAILURE),
+        ("an output that cannot be written", vec!["--json", path_arg(&under_a_file)], FAILURE),
+    ] {
+        let out = render(&dir, &args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(status), "{what} ({args:?}): expected exit status {status}; stderr:\n{err}");
+        assert_error(&out, &dir, status);
+    }
+    // done, and stopped by --max-passes as asked: 0
+    assert_ok(render(&dir, &["--num-samples", "2", "--pass-samples", "1", "--max-passes", "1"]));
 }
 
 /// `Hardware::total_threads` multiplies the chip's u32 counts; each count is in range but
@@ -377,7 +441,7 @@ fn hardware_thread_product_overflow_is_an_error() {
         ["--num-TMs", "65536", "--num-thread-procs", "256", "--num-l2s", "256"],
     ] {
         let out = render(&dir, &args);
-        let err = assert_handled_error(&out, &dir);
+        let err = assert_usage_error(&out, &dir);
         assert_mentions(&err, &["hardware threads"]);
     }
 }
@@ -386,7 +450,7 @@ fn hardware_thread_product_overflow_is_an_error() {
 fn unknown_step_lists_the_kernels() {
     let dir = TestDir::new("unknown-step");
     let out = render(&dir, &["--step", "nope"]);
-    let err = assert_handled_error(&out, &dir);
+    let err = assert_usage_error(&out, &dir);
     assert_mentions(&err, &["nope", "available", "eyelight", "normals"]);
 }
 
@@ -503,10 +567,6 @@ fn json_directories_are_created_and_bad_json_paths_are_errors() {
 // ---------------------------------------------------------------------------------------
 // Long renders: passes, --resume, Ctrl-C, tone mapping flags
 
-fn read(path: &Path) -> Vec<u8> {
-    fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
-}
-
 #[test]
 fn a_stopped_and_resumed_render_is_the_render_that_never_stopped() {
     let dir = TestDir::new("resume");
@@ -537,12 +597,6 @@ fn a_stopped_and_resumed_render_is_the_render_that_never_stopped() {
     assert_mentions(&stdout(&assert_ok(render_to(&dir, &parts, &more))), &["64 sample(s) per pixel in 4 passes"]);
 }
 
-#[track_caller]
-fn assert_ok(out: Output) -> Output {
-    assert_success(&out);
-    out
-}
-
 #[test]
 fn resume_refuses_a_state_of_another_render() {
     let dir = TestDir::new("resume-mismatch");
@@ -552,7 +606,7 @@ fn resume_refuses_a_state_of_another_render() {
     let mut args = flags.to_vec();
     args.push("--resume");
     let out = render_to(&dir, &prefix, &args);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(FAILURE));
     assert_mentions(&stderr(&out), &["cannot read", "saved.accum"]);
     assert_ok(render_to(&dir, &prefix, &flags));
     let before = read(&dir.path.join("saved.exr"));
@@ -573,13 +627,14 @@ fn resume_refuses_a_state_of_another_render() {
         }
         let out = render_to(&dir, &prefix, &changed);
         assert_no_panic(&out);
-        assert_eq!(out.status.code(), Some(1), "{flag} {value}: {}", stderr(&out));
+        assert_eq!(out.status.code(), Some(FAILURE), "{flag} {value}: {}", stderr(&out));
         assert_mentions(&stderr(&out), &["cannot resume from", "saved.accum", needle]);
         assert_eq!(read(&dir.path.join("saved.exr")), before, "{flag} {value}: a refused resume rewrote the image");
     }
     // a damaged state names the file
     fs::write(dir.path.join("saved.accum"), b"TRAXACC1 but short").unwrap();
     let out = render_to(&dir, &prefix, &args);
+    assert_eq!(out.status.code(), Some(FAILURE));
     assert_mentions(&stderr(&out), &["saved.accum", "not a saved render"]);
 }
 
@@ -598,7 +653,7 @@ fn bad_pass_and_tone_mapping_flags_are_errors_naming_the_flag() {
         (vec!["--max-passes", "0"], vec!["--max-passes"]),
     ] {
         let out = render(&dir, &args);
-        let err = assert_handled_error(&out, &dir);
+        let err = assert_usage_error(&out, &dir);
         assert_mentions(&err, &needles);
     }
 }
@@ -619,6 +674,120 @@ fn tone_mapping_changes_the_png_and_never_the_exr() {
     }
 }
 
+/// A `trax` started in the background, its stdout and stderr collected as they come.
+#[cfg(unix)]
+struct Running {
+    child: std::process::Child,
+    stdout: std::sync::Arc<std::sync::Mutex<Vec<u8>>>,
+    stderr: std::sync::Arc<std::sync::Mutex<Vec<u8>>>,
+    readers: Vec<std::thread::JoinHandle<()>>,
+}
+
+#[cfg(unix)]
+impl Running {
+    /// Starts `trax` with `args` in `dir`.
+    fn start(dir: &Path, args: &[&str]) -> Running {
+        use std::io::Read;
+        use std::sync::{Arc, Mutex};
+        let mut child = Command::new(env!("CARGO_BIN_EXE_trax"))
+            .args(args)
+            .current_dir(dir)
+            .env("RUST_BACKTRACE", "0")
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("start trax");
+        let mut readers = Vec::new();
+        let mut collect = |pipe: Box<dyn std::io::Read + Send>| {
+            let buffer = Arc::new(Mutex::new(Vec::new()));
+            let sink = Arc::clone(&buffer);
+            readers.push(std::thread::spawn(move || {
+                let mut pipe = pipe;
+                let mut chunk = [0u8; 4096];
+                while let Ok(n @ 1..) = pipe.read(&mut chunk) {
+                    sink.lock().expect("the output buffer").extend_from_slice(&chunk[..n]);
+                }
+            }));
+            buffer
+        };
+        let stdout = collect(Box::new(child.stdout.take().expect("piped stdout")));
+        let stderr = collect(Box::new(child.stderr.take().expect("piped stderr")));
+        Running { child, stdout, stderr, readers }
+    }
+
+    fn stdout_so_far(&self) -> String {
+        String::from_utf8_lossy(&self.stdout.lock().expect("the output buffer")).into_owned()
+    }
+
+    /// Polls `ready` until it holds. Fails at once if `trax` exits first (showing its status
+    /// and stderr: a panic, an error), and after `limit` if it is still running.
+    #[track_caller]
+    fn wait_until(&mut self, what: &str, limit: Duration, ready: impl Fn(&Running) -> bool) {
+        let start = Instant::now();
+        while !ready(self) {
+            if let Some(status) = self.child.try_wait().expect("poll trax") {
+                let out = self.output(status);
+                panic!("trax exited before {what} ({status}); stderr:\n{}", stderr(&out));
+            }
+            if start.elapsed() > limit {
+                let so_far = String::from_utf8_lossy(&self.stderr.lock().expect("the output buffer")).into_owned();
+                panic!("{what}: not within {limit:?}; stderr so far:\n{so_far}");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Sends Ctrl-C (SIGINT), through the shell's own `kill`, there even where no kill program
+    /// is installed.
+    fn interrupt(&self) {
+        let kill = Command::new("sh").args(["-c", &format!("kill -INT {}", self.child.id())]).status().expect("run sh");
+        assert!(kill.success(), "kill -INT failed");
+    }
+
+    /// Waits for `trax` to exit (killing it and failing after `limit`) and returns what it
+    /// wrote.
+    #[track_caller]
+    fn finish(mut self, limit: Duration) -> Output {
+        let start = Instant::now();
+        loop {
+            if let Some(status) = self.child.try_wait().expect("poll trax") {
+                return self.output(status);
+            }
+            if start.elapsed() > limit {
+                let _ = self.child.kill();
+                let status = self.child.wait().expect("wait for trax");
+                let out = self.output(status);
+                panic!("trax still running after {limit:?}; killed. stderr:\n{}", stderr(&out));
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// The output of a `trax` that has exited with `status`.
+    fn output(&mut self, status: std::process::ExitStatus) -> Output {
+        for reader in self.readers.drain(..) {
+            reader.join().expect("an output reader");
+        }
+        let take = |b: &std::sync::Mutex<Vec<u8>>| std::mem::take(&mut *b.lock().expect("the output buffer"));
+        Output { status, stdout: take(&self.stdout), stderr: take(&self.stderr) }
+    }
+}
+
+/// How long the tests below wait for `trax` to reach a point, or to exit, before failing.
+#[cfg(unix)]
+const PATIENCE: Duration = Duration::from_secs(120);
+
+/// The wait on a background `trax` fails as soon as the process is gone, instead of waiting
+/// its time out on a file that will never come.
+#[cfg(unix)]
+#[test]
+#[should_panic(expected = "trax exited before the first pass")]
+fn waiting_on_a_trax_that_has_exited_fails_at_once() {
+    // exits at once with a usage error, writing nothing
+    let mut running = Running::start(&std::env::temp_dir(), &["render", "--width", "0"]);
+    running.wait_until("the first pass", PATIENCE, |_| false);
+}
+
 /// Ctrl-C (SIGINT) in the middle of a long render: the finished passes, and the finished blocks
 /// of the pass it stopped, are written, exit status 130; `--resume` goes on from there, to the
 /// very bytes of a render that never stopped.
@@ -628,27 +797,16 @@ fn ctrl_c_writes_the_image_so_far_and_resume_loses_no_sample() {
     let dir = TestDir::new("ctrl-c");
     let prefix = dir.out();
     let args = ["render", "--quiet", "--step", "6", "--width", "64", "--height", "64", "--pass-samples", "4"];
-    let child = Command::new(env!("CARGO_BIN_EXE_trax"))
-        .args(args)
-        .args(["--num-samples", "1000000", "--output-prefix", path_arg(&prefix)])
-        .current_dir(&dir.path)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("start trax");
-    // wait for the first saved pass
+    let mut running = Running::start(
+        &dir.path,
+        &[&args[..], &["--num-samples", "1000000", "--output-prefix", path_arg(&prefix)]].concat(),
+    );
     let state = dir.path.join("out.accum");
-    let start = Instant::now();
-    while !state.exists() {
-        assert!(start.elapsed() < Duration::from_secs(120), "no pass finished in two minutes");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    // the shell's own `kill`, there even where no kill program is installed
-    let kill = Command::new("sh").args(["-c", &format!("kill -INT {}", child.id())]).status().expect("run sh");
-    assert!(kill.success());
-    let out = child.wait_with_output().expect("wait for trax");
+    running.wait_until("the first pass is saved", PATIENCE, |_| state.exists());
+    running.interrupt();
+    let out = running.finish(PATIENCE);
     assert_no_panic(&out);
-    assert_eq!(out.status.code(), Some(130), "stderr:\n{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(INTERRUPTED), "stderr:\n{}", stderr(&out));
     assert_mentions(&stderr(&out), &["interrupted"]);
     assert_mentions(&stdout(&out), &["Stopped after", "--resume"]);
     assert_eq!(png_size(&dir.path.join("out.png")), (64, 64));
@@ -661,7 +819,7 @@ fn ctrl_c_writes_the_image_so_far_and_resume_loses_no_sample() {
         .and_then(|s| s.split(' ').next())
         .and_then(|n| n.parse().ok())
         .expect("the sample count in the message");
-    assert!(samples >= 4 && samples % 4 == 0, "{samples} samples: not whole passes");
+    assert!(samples >= 4 && samples.is_multiple_of(4), "{samples} samples: not whole passes");
     // resume past the stop; the same total without a stop gives the same bytes
     let total = (samples + 12).to_string();
     let out = trax(
@@ -675,6 +833,45 @@ fn ctrl_c_writes_the_image_so_far_and_resume_loses_no_sample() {
         let (a, b) = (dir.path.join(format!("out.{ext}")), dir.path.join(format!("whole.{ext}")));
         assert!(read(&a) == read(&b), "the resumed {} differs from the render that never stopped", a.display());
     }
+}
+
+/// Ctrl-C in a timed render: all or nothing, so nothing is written, and the exit status is
+/// 130 all the same.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_timed_render_without_writing_anything() {
+    let dir = TestDir::new("ctrl-c-timed");
+    let prefix = dir.out();
+    let mut running = Running::start(
+        &dir.path,
+        &[
+            "render",
+            "--quiet",
+            "--step",
+            "6",
+            "--width",
+            "128",
+            "--height",
+            "128",
+            "--num-samples",
+            "4096",
+            "--timing",
+            "--output-prefix",
+            path_arg(&prefix),
+        ],
+    );
+    // the machine is printed just before the first pixel
+    running.wait_until("the timed render starts", PATIENCE, |r| r.stdout_so_far().contains("# Machine simulated"));
+    running.interrupt();
+    let out = running.finish(PATIENCE);
+    assert_no_panic(&out);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(INTERRUPTED), "stderr:\n{err}");
+    // after the notice that the first Ctrl-C prints, the one error line
+    let error = err.lines().find(|l| l.starts_with("error: ")).unwrap_or_else(|| panic!("no error line:\n{err}"));
+    assert_mentions(error, &["interrupted", "--timing", "nothing written"]);
+    assert!(!stdout(&out).contains("Wrote"), "stdout claims a write:\n{}", stdout(&out));
+    assert_no_output(&dir);
 }
 
 #[test]
@@ -691,14 +888,14 @@ fn tonemap_rereads_an_exr_into_the_png_a_render_writes() {
     assert!(read(&dir.path.join("before.png")) == read(&dir.path.join("clamp.png")));
     assert!(read(&dir.path.join("after.png")) == read(&dir.path.join("reinhard.png")));
     // bad input: named, nothing written
-    for (args, needle) in [
-        (vec!["tonemap", "missing.exr", "-o", "x.png"], "missing.exr"),
-        (vec!["tonemap", "clamp.png", "-o", "x.png"], "not an OpenEXR image"),
-        (vec!["tonemap", "clamp.exr", "-o", "x.png", "--tonemap", "sepia"], "--tonemap sepia"),
+    for (args, needle, status) in [
+        (vec!["tonemap", "missing.exr", "-o", "x.png"], "missing.exr", FAILURE),
+        (vec!["tonemap", "clamp.png", "-o", "x.png"], "not an OpenEXR image", FAILURE),
+        (vec!["tonemap", "clamp.exr", "-o", "x.png", "--tonemap", "sepia"], "--tonemap sepia", USAGE),
     ] {
         let out = trax(&dir.path, &args);
         assert_no_panic(&out);
-        assert_eq!(out.status.code(), Some(1));
+        assert_eq!(out.status.code(), Some(status), "{args:?}: {}", stderr(&out));
         assert_mentions(&stderr(&out), &[needle]);
         assert!(!dir.path.join("x.png").exists());
     }
@@ -723,7 +920,7 @@ fn bench_times_both_path_tracers_by_default() {
     for (args, needle) in [(vec!["bench", "--runs", "0"], "--runs 0"), (vec!["bench", "--step", "nope"], "nope")] {
         let out = trax(&dir.path, &args);
         assert_no_panic(&out);
-        assert_eq!(out.status.code(), Some(1));
+        assert_eq!(out.status.code(), Some(USAGE), "{args:?}: {}", stderr(&out));
         assert_mentions(&stderr(&out), &[needle]);
     }
 }
@@ -759,7 +956,7 @@ fn timing_with_pass_flags_is_an_error_naming_both() {
         (vec!["--l2-off", "--max-passes", "1"], vec!["--max-passes 1", "--l2-off"]),
     ] {
         let out = render(&dir, &args);
-        let err = assert_handled_error(&out, &dir);
+        let err = assert_usage_error(&out, &dir);
         assert_mentions(&err, &needles);
     }
 }

@@ -1,0 +1,157 @@
+//! Running a render's passes: each an ordinary run of the kernel with its own seed and sample
+//! count, added to the running sum, which is saved after every pass so that a stop loses
+//! nothing finished. Ctrl-C stops after the current block of pixels; `--max-passes` after a
+//! whole pass. A timed render is one pass through the timing model.
+
+use std::io::IsTerminal;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use trax_sim::layout::header;
+use trax_sim::prelude::*;
+use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_timed};
+
+use super::Ending;
+use super::plan::Plan;
+use crate::accumulate;
+use crate::error::{Error, Result};
+
+/// What the passes of this run did.
+pub(super) struct Ran {
+    /// This run's statistics and kernel output, all its passes together.
+    pub result: RunResult,
+    pub ending: Ending,
+    /// Whole passes this run finished.
+    pub passes_run: u32,
+}
+
+/// Runs the passes `plan.acc` still lacks, up to `--num-samples` (or `--max-passes`, or
+/// `cancel`), adding each to `plan.acc` and saving it when the render has more than one pass.
+pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
+    let args = plan.args;
+    let acc = &mut plan.acc;
+    let kernel = plan.kernel.as_ref();
+    let machine = &plan.machine;
+    let mut model = plan.timing.as_mut().map(|(_, model)| model);
+    let state = &plan.files.state;
+    let save = |acc: &accumulate::Accumulation| {
+        acc.save(state).map_err(|e| Error::failed(format!("cannot write {}: {e}", state.display())))
+    };
+
+    let per_pass = acc.pass_samples;
+    let remaining_passes = args.num_samples.saturating_sub(acc.samples).div_ceil(per_pass);
+    let kernel_passes = kernel.passes().max(1) as u64;
+    let pixels = args.width as u64 * args.height as u64;
+    let total = remaining_passes as u64 * kernel_passes * pixels;
+    if let Some(model) = &model {
+        print!("{}", model.describe());
+    }
+    let bar = progress_bar();
+    let started = Instant::now();
+    let mut stats = Stats::default();
+    let mut printed = String::new();
+    let mut host_threads = 0;
+    let mut ending = Ending::Complete;
+    let mut passes_run = 0u32;
+    while acc.samples < args.num_samples {
+        if args.max_passes.is_some_and(|m| passes_run >= m) {
+            ending = Ending::Stopped;
+            break;
+        }
+        // a pass stopped part way is finished first, with its own sample count
+        let samples =
+            if acc.has_partial() { acc.partial_samples } else { per_pass.min(args.num_samples - acc.samples) };
+        let selected: Option<Vec<bool>> = acc.has_partial().then(|| acc.partial_blocks.iter().map(|d| !d).collect());
+        machine.memory().write_i32s(header::NUM_SAMPLES as usize, &[samples as i32]);
+        let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
+        let options = RunOptions { seed: accumulate::pass_seed(args.seed, acc.passes), threads: args.threads };
+        let ran = match model.as_deref_mut() {
+            Some(model) => run_timed(machine, kernel, &options, model, Some(&callback), cancel).map(|result| {
+                let done = vec![true; runner::blocks(args.width, args.height)];
+                PartialRun { result, done }
+            }),
+            None => run_blocks(machine, kernel, &options, Some(&callback), cancel, selected.as_deref()),
+        };
+        let partial = match ran {
+            Ok(partial) => partial,
+            Err(RunError::Cancelled) if model.is_some() => {
+                bar.finish_and_clear();
+                return Err(Error::interrupted(format!(
+                    "interrupted: a timed render ({}) is all or nothing, as its cycles would cover part of the image; nothing written",
+                    args.timing_flag()
+                )));
+            }
+            Err(RunError::Cancelled) => {
+                ending = Ending::Stopped;
+                break;
+            }
+            Err(e) => {
+                bar.finish_and_clear();
+                return Err(Error::failed(e.to_string()));
+            }
+        };
+        stats.merge(&partial.result.stats);
+        printed.push_str(&partial.result.output);
+        host_threads = partial.result.host_threads;
+        // a block this run should have shaded and did not: stopped by Ctrl-C
+        let wanted = |b: usize| selected.as_deref().is_none_or(|w| w[b]);
+        let stopped = partial.done.iter().enumerate().any(|(b, &d)| wanted(b) && !d);
+        acc.add_blocks(&machine.framebuffer(), samples, &partial.done);
+        if stopped {
+            ending = Ending::Stopped;
+        } else {
+            passes_run += 1;
+        }
+        if remaining_passes > 1 || args.resume || acc.passes > 1 || stopped {
+            save(acc)?;
+        }
+        if stopped {
+            break;
+        }
+    }
+    bar.finish_and_clear();
+    let elapsed = started.elapsed();
+    if !printed.is_empty() {
+        print!("{printed}");
+    }
+    if acc.samples == 0 && !acc.has_partial() {
+        return Err(Error::interrupted("interrupted before the first block of pixels finished: nothing written"));
+    }
+    if ending == Ending::Stopped && !state.exists() {
+        save(acc)?;
+    }
+    Ok(Ran { result: RunResult { stats, output: printed, elapsed, host_threads }, ending, passes_run })
+}
+
+/// A progress bar, hidden until [`progress_callback`] shows it.
+fn progress_bar() -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+    let style =
+        ProgressStyle::with_template("{wide_bar:.cyan/blue} {percent:>3}%  elapsed {elapsed}  remaining {eta}  {msg}")
+            .expect("valid template");
+    bar.set_style(style);
+    bar
+}
+
+/// Feeds the runner's progress into `bar`, showing it (on a terminal, unless `quiet`) once the
+/// render has run for a second. `done_before` and `total` count pixel-passes over the whole
+/// render, of which this run is a part (a render in passes runs the runner once a pass).
+fn progress_callback(
+    bar: &ProgressBar,
+    quiet: bool,
+    done_before: u64,
+    total: u64,
+    started: Instant,
+) -> impl Fn(Progress) + Sync + '_ {
+    let visible = !quiet && std::io::stderr().is_terminal();
+    move |p: Progress| {
+        if visible && started.elapsed() > Duration::from_secs(1) && bar.is_hidden() {
+            bar.set_length(total);
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        bar.set_position(done_before + p.pixels_done);
+        let secs = p.elapsed.as_secs_f64().max(1e-9);
+        bar.set_message(format!("{:.2} M rays/s", p.rays as f64 / secs / 1e6));
+    }
+}

@@ -1,0 +1,135 @@
+//! What a render will do, settled before its first pixel: the kernel, the scene laid out in the
+//! machine's memory, the timing model of a timed render, the files it writes, and the sum it
+//! starts from (empty, or the saved render `--resume` continues).
+//!
+//! Everything that can fail before the render fails here, so that a bad flag, file or output
+//! path costs no rendering.
+
+use std::path::Path;
+
+use step06_pure_path_tracing::tonemap::ToneMapKind;
+use trax_sim::layout::{LayoutError, Settings};
+use trax_sim::prelude::*;
+use trax_sim::scene::Scene;
+use trax_sim::timing::config::MachineConfig;
+use trax_sim::timing::model::TimingModel;
+
+use super::RenderArgs;
+use super::args::Checked;
+use super::outputs::{self, Files};
+use crate::accumulate::{self, Accumulation};
+use crate::error::{Error, Result};
+use crate::kernels::Entry;
+
+/// A render ready to run.
+pub(super) struct Plan<'a> {
+    pub args: &'a RenderArgs,
+    pub entry: Entry,
+    pub kernel: Box<dyn Kernel + Sync>,
+    /// The operator the PNG is tone mapped with, its numbers still to be found from the image.
+    pub tonemap: ToneMapKind,
+    pub scene: Scene,
+    /// Laid out for a pass of `--pass-samples`, with the heap the kernel asks for at that many
+    /// samples.
+    pub machine: Machine,
+    /// The machine and its model, for a timed render.
+    pub timing: Option<(MachineConfig, TimingModel)>,
+    pub files: Files,
+    /// The sum the render starts from: empty, or the saved render it continues.
+    pub acc: Accumulation,
+}
+
+/// Validates `settings` and gives them the heap `kernel` asks for at `settings.num_samples`
+/// samples a pixel.
+pub fn with_heap(mut settings: Settings, kernel: &dyn Kernel) -> Result<Settings> {
+    settings.validate().map_err(|e| Error::usage(e.to_string()))?;
+    let words = kernel.heap_words(&settings);
+    settings.heap_words = u32::try_from(words).ok().filter(|&w| w < i32::MAX as u32).ok_or_else(|| {
+        Error::failed(format!(
+            "the kernel needs a heap of {words} words at these settings: more than TRaX addresses reach; lower the resolution or the sample count"
+        ))
+    })?;
+    Ok(settings)
+}
+
+impl<'a> Plan<'a> {
+    /// Checks the flags, reads the files, lays the scene out and prepares the outputs. Warnings
+    /// about the scene go to stderr.
+    pub fn new(args: &'a RenderArgs) -> Result<Plan<'a>> {
+        let Checked { entry, pass_samples, tonemap } = args.check()?;
+        let machine_config = if args.timed() { Some(args.machine_config()?) } else { None };
+        let files = Files::of(args);
+        let saved = match args.resume {
+            true => Some(Accumulation::load(&files.state).map_err(Error::input)?),
+            false => None,
+        };
+        let kernel = entry.kernel(&args.path);
+        let mut settings = args.settings();
+        // The machine is laid out for a full pass, whatever the total, so that a render and its
+        // continuation have the same memory image; each pass writes its own count to word 17.
+        settings.num_samples = pass_samples;
+        let settings = with_heap(settings, kernel.as_ref())?;
+        let paths = args.scene_paths();
+        let scene = load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+        let machine = Machine::load(&scene, &settings).map_err(|e| layout_error(e, &paths.model))?;
+        let timing = match machine_config {
+            Some(config) => {
+                let words = machine.memory().len() as u64;
+                if words > config.memory.size_words {
+                    return Err(Error::failed(format!(
+                        "the scene and image need {words} words of memory, more than the {} of the simulated machine's MEMORY line ({})",
+                        config.memory.size_words, config.source
+                    )));
+                }
+                let model =
+                    TimingModel::new(&config, settings.hardware, !args.l1_off, !args.l2_off, config.memory.size_words);
+                Some((config, model))
+            }
+            None => None,
+        };
+        // Before the render, so a bad output path does not waste it.
+        outputs::prepare_directory(&files.png)?;
+        if let Some(json) = &files.json {
+            outputs::prepare_directory(json)?;
+        }
+        let identity = format!("{} {:?} depth {} epsilon {}", entry.name, args.path, args.ray_depth, args.epsilon);
+        let fresh = Accumulation::new(
+            args.width,
+            args.height,
+            args.seed,
+            pass_samples,
+            accumulate::fingerprint(&machine, &identity),
+        );
+        let acc = match saved {
+            Some(saved) => {
+                saved
+                    .matches(&fresh)
+                    .map_err(|e| Error::input(format!("cannot resume from {}: {e}", files.state.display())))?;
+                if saved.samples >= args.num_samples {
+                    eprintln!(
+                        "{} already holds {} samples a pixel (--num-samples {}): writing the images again",
+                        files.state.display(),
+                        saved.samples,
+                        args.num_samples
+                    );
+                }
+                saved
+            }
+            None => fresh,
+        };
+        Ok(Plan { args, entry, kernel, tonemap, scene, machine, timing, files, acc })
+    }
+}
+
+/// A scene the machine cannot hold: the model's fault if it is empty or too deep, the
+/// settings' if the image is too large.
+fn layout_error(e: LayoutError, model: &Path) -> Error {
+    match e {
+        LayoutError::EmptyScene | LayoutError::TooDeep { .. } => Error::input(format!("{}: {e}", model.display())),
+        LayoutError::Setting { .. } => Error::usage(e.to_string()),
+        _ => Error::failed(e.to_string()),
+    }
+}
