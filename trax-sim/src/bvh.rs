@@ -570,7 +570,7 @@ fn walk<const NAN_POSSIBLE: bool, const TRACED: bool>(
         if count != INTERIOR {
             // A leaf: `count` triangles from address `first`, 11 words apart.
             let slot = (first as i64 - decoded.triangles_start) as u64;
-            let in_copy = slot % TRIANGLE_WORDS as u64 == 0
+            let in_copy = slot.is_multiple_of(TRIANGLE_WORDS as u64)
                 && (slot / TRIANGLE_WORDS as u64)
                     .checked_add(count as u64)
                     .is_some_and(|end| end <= decoded.triangles.len() as u64);

@@ -24,10 +24,10 @@ fn brute_force(ctx: &mut ThreadContext, ray: &Ray) -> Option<(f32, u32, f32, f32
         let p0 = ctx.load_vec3(at, 0);
         let p1 = ctx.load_vec3(at, 3);
         let p2 = ctx.load_vec3(at, 6);
-        if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, ray.t_max) {
-            if best.is_none_or(|b| t < b.0) {
-                best = Some((t, k as u32, b1, b2));
-            }
+        if let Some((t, b1, b2)) = intersect_triangle(ray, p0, p1, p2, ray.t_max)
+            && best.is_none_or(|b| t < b.0)
+        {
+            best = Some((t, k as u32, b1, b2));
         }
     }
     best

@@ -307,10 +307,10 @@ fn whole(token: &str, what: &str, min: u64, max: u64) -> Result<u64, String> {
     if digits(unsigned) {
         return Err(format!("{what} {} is too large (at most {max})", quote(token)));
     }
-    if let Some(rest) = token.strip_prefix('-') {
-        if rest.parse::<f64>().is_ok_and(f64::is_finite) {
-            return Err(format!("{what} must not be negative (got {})", quote(token)));
-        }
+    if let Some(rest) = token.strip_prefix('-')
+        && rest.parse::<f64>().is_ok_and(f64::is_finite)
+    {
+        return Err(format!("{what} must not be negative (got {})", quote(token)));
     }
     if token.parse::<f64>().is_ok_and(f64::is_finite) {
         return Err(format!("{what} must be a whole number (got {})", quote(token)));
@@ -384,7 +384,7 @@ fn cache_line(fields: &[&str], name: &str, line: usize) -> Result<CacheLine, Str
             "{name} line of 2^{log2_line_words} = {line_words} words is larger than the cache ({size_words} words)"
         ));
     }
-    if size_words % line_words != 0 {
+    if !size_words.is_multiple_of(line_words) {
         return Err(format!(
             "{name} size {size_words} words is not a multiple of its line size (2^{log2_line_words} = {line_words} words)"
         ));
