@@ -33,6 +33,7 @@ pub mod context;
 pub mod error;
 pub mod layout;
 pub mod machine;
+pub mod memfile;
 pub mod memory;
 pub mod output;
 pub mod ray;
