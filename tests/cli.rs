@@ -505,6 +505,39 @@ fn output_is_identical_whatever_the_host_thread_count() {
     }
 }
 
+/// `--json`'s `settings.num_samples` is the samples a pixel the image holds, whatever the pass
+/// size, which `samples.pass_samples` records apart; the camera samples counted agree.
+#[test]
+fn json_records_the_samples_rendered_and_the_pass_size_apart() {
+    let dir = TestDir::new("json-samples");
+    let report = |tag: &str, args: &[&str]| -> serde_json::Value {
+        let json = dir.path.join(format!("{tag}.json"));
+        let prefix = dir.path.join(tag);
+        assert_ok(render_to(&dir, &prefix, &[args, &["--json", path_arg(&json)]].concat()));
+        serde_json::from_str(&fs::read_to_string(&json).expect("the JSON report")).expect("valid JSON")
+    };
+    let pixels = 16 * 16;
+    // (flags, samples in the image, --num-samples, passes, complete)
+    for (tag, args, image, requested, passes, complete) in [
+        ("one-short-pass", vec!["--num-samples", "4"], 4, 4, 1, true),
+        ("three-passes", vec!["--num-samples", "40"], 40, 40, 3, true),
+        ("stopped", vec!["--num-samples", "48", "--max-passes", "1"], 16, 48, 1, false),
+    ] {
+        let r = report(tag, &args);
+        let context = format!("{args:?}: {r:#}");
+        assert_eq!(r["settings"]["num_samples"], image, "{context}");
+        assert_eq!(r["samples"]["per_pixel"], image, "{context}");
+        assert_eq!(r["samples"]["requested"], requested, "{context}");
+        assert_eq!(r["samples"]["pass_samples"], DEFAULT_PASS_SAMPLES, "{context}");
+        assert_eq!(r["samples"]["passes"], passes, "{context}");
+        assert_eq!(r["samples"]["complete"], complete, "{context}");
+        assert_eq!(r["stats"]["samples"], pixels * image, "{context}: camera samples");
+    }
+}
+
+/// `--pass-samples` when it is not given (`trax render --help` says so).
+const DEFAULT_PASS_SAMPLES: u32 = 16;
+
 #[test]
 fn steps_and_help() {
     let dir = TestDir::new("help");

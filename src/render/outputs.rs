@@ -88,6 +88,8 @@ pub(super) fn write_images(
 struct JsonReport<'a> {
     kernel: &'a str,
     scene: SceneSummary,
+    /// The settings of the render: `num_samples` is the samples a pixel in the image (what
+    /// was rendered, in all runs), `heap_words` the kernel's heap as laid out.
     settings: Settings,
     seed: u64,
     samples: SampleSummary,
@@ -112,7 +114,13 @@ struct SceneSummary {
 /// Samples in the image, and how they were rendered; the statistics count this run's passes.
 #[derive(Serialize)]
 struct SampleSummary {
+    /// Samples a pixel in the image (after a stop part way through a pass, some pixels have
+    /// more: those of the blocks it finished).
     per_pixel: u32,
+    /// `--num-samples`: what the render is to reach (`complete` says whether it has).
+    requested: u32,
+    /// `--pass-samples` (a timed render: all samples in one pass).
+    pass_samples: u32,
     passes: u32,
     passes_this_run: u32,
     complete: bool,
@@ -153,10 +161,12 @@ pub(super) fn write_json(path: &Path, args: &RenderArgs, r: &Rendered) -> Result
             bvh_depth: machine.bvh_depth(),
             memory_words: machine.layout().memory_words,
         },
-        settings: *machine.settings(),
+        settings: Settings { num_samples: r.samples, ..*machine.settings() },
         seed: args.seed,
         samples: SampleSummary {
             per_pixel: r.samples,
+            requested: args.num_samples,
+            pass_samples: r.pass_samples,
             passes: r.passes,
             passes_this_run: r.passes_this_run,
             complete: r.ending == Ending::Complete,
