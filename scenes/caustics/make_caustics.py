@@ -263,6 +263,8 @@ mtllib caustics.mtl""")
         group(name, mat, vertices, faces)
     group("mirror", "mirror", panel, [[0, 1, 2, 3]])
     group("glass_sphere", "glass", sphere, triangles)
+    # simtrax's loader reads a file's last line twice: a face there would be loaded twice.
+    out.append(f"\n# End of {os.path.basename(OUTPUT)}.")
 
     with open(OUTPUT, "w", encoding="utf-8", newline="\n") as f:
         f.write("\n".join(out) + "\n")
