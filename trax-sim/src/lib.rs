@@ -13,13 +13,15 @@
 //!
 //! let scene = load_scene(&ScenePaths { model: "scenes/cornell/cornell.obj".into(), ..Default::default() })?;
 //! let machine = Machine::load(&scene, &Settings { width: 64, height: 64, ..Settings::default() })?;
+//! // Every pixel shoots one ray through a random point of the whole image plane ([-1, 1] in x
+//! // and y) and keeps whether it hit the scene: the share of white pixels, like the count in
+//! // kernel slot 0, estimates how much of the view the scene covers.
 //! let kernel = |ctx: &mut ThreadContext, px: Pixel| {
-//!     let (w, h) = (ctx.width() as f32, ctx.height() as f32);
-//!     let x = 2.0 * (px.j as f32 - w / 2.0 + 0.5) / w;
-//!     let y = 2.0 * (px.i as f32 - h / 2.0 + 0.5) / h;
+//!     let (x, y) = (2.0 * ctx.trax_rand() - 1.0, 2.0 * ctx.trax_rand() - 1.0);
 //!     let ray = ctx.camera().make_ray(x, y);
-//!     let c = if ctx.bvh().intersect(&ray).is_some() { Vec3::ONE } else { Vec3::ZERO };
-//!     ctx.image().set(px.i, px.j, c);
+//!     let hit = ctx.bvh().intersect(&ray).is_some();
+//!     ctx.count(0, hit as u64);
+//!     ctx.image().set(px.i, px.j, if hit { Vec3::ONE } else { Vec3::ZERO });
 //! };
 //! let result = run(&machine, &kernel, &RunOptions::default(), None)?;
 //! println!("{}", result.stats.report());
