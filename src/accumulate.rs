@@ -11,8 +11,9 @@
 //! going on, so no finished sample is lost.
 //!
 //! The file records what it belongs to: the image size, the seed, the pass size, and a
-//! fingerprint of the memory image the scene loaded into (every word but the framebuffer and
-//! the sample count) together with the kernel and its options. `--resume` refuses a file that
+//! fingerprint of the memory image the scene loaded into (every word but the framebuffer, the
+//! sample count and the heap, which passes change or size: [`fingerprint`]) together with the
+//! kernel and its options. `--resume` refuses a file that
 //! belongs to anything else, naming what differs.
 
 use std::path::Path;
@@ -62,8 +63,10 @@ pub fn pass_seed(seed: u64, k: u32) -> u64 {
     z ^ (z >> 31)
 }
 
-/// FNV-1a over the machine's memory (but the framebuffer and the sample count, which passes
-/// change) and `extra` (the kernel and its options).
+/// FNV-1a over the machine's memory and `extra` (the kernel and its options), leaving out
+/// what passes change or size: the framebuffer, the sample count (word 17), and the kernel's
+/// heap with the memory size (word 15), which follow the samples of the largest pass a run
+/// takes, so that a continuation with fewer samples left lays out a smaller heap.
 pub fn fingerprint(machine: &Machine, extra: &str) -> u64 {
     const PRIME: u64 = 0x100_0000_01B3;
     let mut h: u64 = 0xCBF2_9CE4_8422_2325;
@@ -76,8 +79,12 @@ pub fn fingerprint(machine: &Machine, extra: &str) -> u64 {
     let memory = machine.memory();
     let fb_start = trax_sim::layout::FRAMEBUFFER as usize;
     let fb_end = fb_start + 3 * (machine.width() as usize * machine.height() as usize);
-    for (addr, word) in memory.snapshot(0, memory.len()).into_iter().enumerate() {
-        if (fb_start..fb_end).contains(&addr) || addr == header::NUM_SAMPLES as usize {
+    let words = memory.snapshot(0, memory.len());
+    // the heap starts after END and the two queue words
+    let heap = (words[header::END_MEMORY as usize] as usize + 2).min(words.len());
+    let sized_by_passes = [header::NUM_SAMPLES as usize, header::MEM_SIZE as usize];
+    for (addr, word) in words[..heap].iter().enumerate() {
+        if (fb_start..fb_end).contains(&addr) || sized_by_passes.contains(&addr) {
             continue;
         }
         eat(&word.to_le_bytes());

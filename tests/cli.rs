@@ -535,6 +535,54 @@ fn json_records_the_samples_rendered_and_the_pass_size_apart() {
     }
 }
 
+/// The two-pass splatting filters (step 02's extra credit) keep every sample of a pass in the
+/// heap until the second pass gathers them: the heap is laid out for the samples of the largest
+/// pass the render takes, never for more samples than it asks for. A single-sample render with
+/// a large `--pass-samples` used to be refused as too big.
+#[test]
+fn splatting_filters_size_the_heap_by_the_samples_a_pass_takes() {
+    use trax_sim::prelude::Kernel;
+    let dir = TestDir::new("splat-heap");
+    // the words the kernel asks for at `size`² pixels and `samples` samples a pixel
+    let heap_for = |size: u32, samples: u32| {
+        let settings =
+            trax_sim::layout::Settings { width: size, height: size, num_samples: samples, ..Default::default() };
+        step02_box_filter::TENT.heap_words(&settings)
+    };
+    // (--num-samples, --pass-samples, the samples of the largest pass)
+    for (samples, pass, largest) in [(1, 1 << 20, 1), (1, 16, 1), (4, 16, 4), (40, 16, 16)] {
+        let tag = format!("tent-{samples}-{pass}");
+        let json = dir.path.join(format!("{tag}.json"));
+        let (samples, pass) = (samples.to_string(), pass.to_string());
+        let flags = ["--step", "tent-filter", "--width", "32", "--height", "32", "--num-samples", &samples];
+        let out = render_to(
+            &dir,
+            &dir.path.join(&tag),
+            &[&flags[..], &["--pass-samples", &pass, "--json", path_arg(&json)]].concat(),
+        );
+        assert_success(&out);
+        let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(r["settings"]["heap_words"], heap_for(32, largest), "{tag}: {}", r["settings"]);
+    }
+    assert_eq!(heap_for(32, 16), 16 * heap_for(32, 1));
+
+    // A continuation lays out the heap of its own passes (4 samples here, 16 before), and gives
+    // the bytes of the render that never stopped.
+    let flags = ["--step", "tent-filter", "--pass-samples", "16", "--seed", "3"];
+    assert_ok(render_to(&dir, &dir.path.join("whole"), &[&flags[..], &["--num-samples", "20"]].concat()));
+    let parts = dir.path.join("parts");
+    assert_ok(render_to(&dir, &parts, &[&flags[..], &["--num-samples", "20", "--max-passes", "1"]].concat()));
+    let json = dir.path.join("resumed.json");
+    let resumed = ["--num-samples", "20", "--resume", "--json", path_arg(&json)];
+    assert_ok(render_to(&dir, &parts, &[&flags[..], &resumed[..]].concat()));
+    let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["settings"]["heap_words"], heap_for(16, 4));
+    for ext in ["exr", "png"] {
+        let (a, b) = (dir.path.join(format!("whole.{ext}")), dir.path.join(format!("parts.{ext}")));
+        assert!(read(&a) == read(&b), "{} and {} differ", a.display(), b.display());
+    }
+}
+
 /// `--pass-samples` when it is not given (`trax render --help` says so).
 const DEFAULT_PASS_SAMPLES: u32 = 16;
 

@@ -29,8 +29,8 @@ pub(super) struct Plan<'a> {
     /// The operator the PNG is tone mapped with, its numbers still to be found from the image.
     pub tonemap: ToneMapKind,
     pub scene: Scene,
-    /// Laid out for a pass of `--pass-samples`, with the heap the kernel asks for at that many
-    /// samples.
+    /// Laid out for the largest pass this run takes ([`largest_pass`]), with the heap the kernel
+    /// asks for at that many samples.
     pub machine: Machine,
     /// The machine and its model, for a timed render.
     pub timing: Option<(MachineConfig, TimingModel)>,
@@ -52,6 +52,18 @@ pub fn with_heap(mut settings: Settings, kernel: &dyn Kernel) -> Result<Settings
     Ok(settings)
 }
 
+/// The most samples a pixel that any pass of this run takes: the pass stopped part way in
+/// `saved`, if there is one, and then passes of `pass_samples`, but never more than the
+/// `num_samples` the render asks for in all (at least 1, so that the settings are valid even
+/// when nothing is left to render). The machine's memory, the kernel's heap above all, is sized
+/// for this, not for `--pass-samples`: a render of 1 sample a pixel needs the heap of 1 sample.
+pub(super) fn largest_pass(pass_samples: u32, num_samples: u32, saved: Option<&Accumulation>) -> u32 {
+    let (finished, partial) =
+        saved.map_or((0, 0), |s| (s.samples, if s.has_partial() { s.partial_samples } else { 0 }));
+    let next = pass_samples.min(num_samples.saturating_sub(finished + partial));
+    partial.max(next).max(1)
+}
+
 impl<'a> Plan<'a> {
     /// Checks the flags, reads the files, lays the scene out and prepares the outputs. Warnings
     /// about the scene go to stderr.
@@ -59,15 +71,17 @@ impl<'a> Plan<'a> {
         let Checked { entry, pass_samples, tonemap } = args.check()?;
         let machine_config = if args.timed() { Some(args.machine_config()?) } else { None };
         let files = Files::of(args);
+        // The saved render comes first: how far it got decides how large the passes still to
+        // run are, and so the memory to lay out.
         let saved = match args.resume {
             true => Some(Accumulation::load(&files.state).map_err(Error::input)?),
             false => None,
         };
         let kernel = entry.kernel(&args.path);
         let mut settings = args.settings();
-        // The machine is laid out for a full pass, whatever the total, so that a render and its
-        // continuation have the same memory image; each pass writes its own count to word 17.
-        settings.num_samples = pass_samples;
+        // Each pass writes its own count to word 17; the fingerprint of a saved render leaves
+        // out that word and the heap, so a continuation may lay out another pass size.
+        settings.num_samples = largest_pass(pass_samples, args.num_samples, saved.as_ref());
         let settings = with_heap(settings, kernel.as_ref())?;
         let paths = args.scene_paths();
         let scene = load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
@@ -131,5 +145,32 @@ fn layout_error(e: LayoutError, model: &Path) -> Error {
         LayoutError::EmptyScene | LayoutError::TooDeep { .. } => Error::input(format!("{}: {e}", model.display())),
         LayoutError::Setting { .. } => Error::usage(e.to_string()),
         _ => Error::failed(e.to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pass_never_takes_more_samples_than_the_render_asks_for() {
+        assert_eq!(largest_pass(16, 1, None), 1);
+        assert_eq!(largest_pass(16, 4, None), 4);
+        assert_eq!(largest_pass(16, 16, None), 16);
+        assert_eq!(largest_pass(16, 100, None), 16);
+        let mut saved = Accumulation::new(8, 8, 0, 16, 0);
+        saved.add_blocks(&[glam::Vec3::ZERO; 64], 16, &[true]);
+        // 16 done: a continuation to 20 runs one pass of 4, to 64 passes of 16
+        assert_eq!(largest_pass(16, 20, Some(&saved)), 4);
+        assert_eq!(largest_pass(16, 64, Some(&saved)), 16);
+        // nothing left to render: still a valid sample count
+        assert_eq!(largest_pass(16, 16, Some(&saved)), 1);
+        // a pass stopped part way (10 x 10 pixels: two blocks, one finished) is finished first
+        let mut partial = Accumulation::new(10, 10, 0, 16, 0);
+        partial.add_blocks(&[glam::Vec3::ZERO; 100], 12, &[true, false]);
+        assert!(partial.has_partial());
+        assert_eq!(largest_pass(16, 12, Some(&partial)), 12);
+        assert_eq!(largest_pass(16, 14, Some(&partial)), 12);
+        assert_eq!(largest_pass(16, 40, Some(&partial)), 16);
     }
 }
