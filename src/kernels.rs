@@ -5,6 +5,7 @@ use clap::Args;
 use step06_pure_path_tracing::tonemap::ToneMapKind;
 use trax_sim::layout::Settings;
 use trax_sim::prelude::*;
+use trax_sim::scene::Scene;
 
 use crate::error::{Error, Result};
 
@@ -82,6 +83,10 @@ pub struct Entry {
     pub source: Source,
     /// How `trax render` tone maps this kernel's PNG unless `--tonemap` says otherwise.
     pub tonemap: ToneMapKind,
+    /// The kernel sees every surface as Lambertian with its diffuse colour `Kd`, and a path
+    /// ends at a surface of `Kd` 0: mirrors and glass (MTL `illum` 3 to 7, `Kd 0`) come out
+    /// black. `trax render` warns when the scene has such surfaces ([`Entry::scene_warnings`]).
+    pub diffuse_only: bool,
 }
 
 /// A fixed kernel behind a box, so both sources look alike to the runner.
@@ -113,6 +118,41 @@ impl Entry {
             Source::Configured(make) => make(options),
         }
     }
+
+    /// What the user should know before this kernel renders `scene`: for a
+    /// [`diffuse_only`](Entry::diffuse_only) kernel, the materials that it renders black
+    /// although they are not (a `Kd` of 0 without emission, on some triangle: mirrors, glass).
+    pub fn scene_warnings(&self, scene: &Scene) -> Vec<String> {
+        if !self.diffuse_only {
+            return Vec::new();
+        }
+        let mut used = vec![false; scene.materials.len()];
+        for t in &scene.triangles {
+            if let Some(u) = used.get_mut(t.material as usize) {
+                *u = true;
+            }
+        }
+        let black: Vec<String> = scene
+            .materials
+            .iter()
+            .zip(&used)
+            .filter(|(m, used)| **used && m.kd.max_element() <= 0.0 && m.emission.max_element() <= 0.0)
+            .map(|(m, _)| format!("'{}' (illum {})", m.name, m.illum))
+            .collect();
+        if black.is_empty() {
+            return Vec::new();
+        }
+        vec![format!(
+            "{}: '{}' treats every surface as diffuse, and {} {} Kd 0: {} black, paths that reach {} end there. \
+             Step 06 (--step 6, pure-path-tracing) renders mirrors and glass",
+            scene.model_path.display(),
+            self.name,
+            black.join(", "),
+            if black.len() == 1 { "has" } else { "have" },
+            if black.len() == 1 { "it renders" } else { "they render" },
+            if black.len() == 1 { "it" } else { "them" },
+        )]
+    }
 }
 
 /// Every kernel, diagnostics first, then the steps in lecture order.
@@ -124,6 +164,7 @@ pub fn all() -> Vec<Entry> {
             summary: "diagnostic: the surface normal at the first hit, as a colour",
             source: Source::Fixed(&normals),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: None,
@@ -131,6 +172,7 @@ pub fn all() -> Vec<Entry> {
             summary: "diagnostic: diffuse colour lit from the eye, plus emission",
             source: Source::Fixed(&eyelight),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: Some(1),
@@ -138,6 +180,7 @@ pub fn all() -> Vec<Entry> {
             summary: "one random sample in each pixel; direct light, hard shadows, constant ambient",
             source: Source::Fixed(&step01_pixel_sampling::kernel),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: Some(2),
@@ -145,6 +188,7 @@ pub fn all() -> Vec<Entry> {
             summary: "--num-samples random samples a pixel, averaged (box filter)",
             source: Source::Fixed(&step02_box_filter::kernel),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: None,
@@ -152,6 +196,7 @@ pub fn all() -> Vec<Entry> {
             summary: "step 02 with jittered samples: floor(sqrt(N))² strata, one sample in each",
             source: Source::Fixed(&step02_box_filter::kernel_jittered),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: None,
@@ -159,6 +204,7 @@ pub fn all() -> Vec<Entry> {
             summary: "step 02's extra credit: samples splatted with a tent filter of radius 1 pixel",
             source: Source::Fixed(&step02_box_filter::TENT),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: None,
@@ -166,6 +212,7 @@ pub fn all() -> Vec<Entry> {
             summary: "step 02's extra credit: samples splatted with a Gaussian (radius 1.5, sigma 0.5)",
             source: Source::Fixed(&step02_box_filter::GAUSSIAN),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: Some(3),
@@ -173,6 +220,7 @@ pub fn all() -> Vec<Entry> {
             summary: "the tangent X of the basis built on each hit's normal, as a colour",
             source: Source::Fixed(&step03_orthonormal_basis::kernel),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: None,
@@ -180,6 +228,7 @@ pub fn all() -> Vec<Entry> {
             summary: "step 03's bitangent Y as a colour",
             source: Source::Fixed(&step03_orthonormal_basis::kernel_y),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: Some(4),
@@ -187,6 +236,7 @@ pub fn all() -> Vec<Entry> {
             summary: "ambient occlusion with cosine-weighted hemisphere samples in place of the constant ambient",
             source: Source::Fixed(&step04_hemisphere_sampling::COSINE),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: None,
@@ -194,13 +244,15 @@ pub fn all() -> Vec<Entry> {
             summary: "step 04 with uniform hemisphere samples (same mean, more noise)",
             source: Source::Fixed(&step04_hemisphere_sampling::UNIFORM),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: false,
         },
         Entry {
             number: Some(5),
             name: "kajiya-path-tracing",
-            summary: "Kajiya path tracing: cosine-weighted bounces, direct light from one random light at every vertex",
+            summary: "Kajiya path tracing: cosine-weighted bounces, direct light from one random light at every vertex; diffuse surfaces only: mirrors and glass (Kd 0) render black",
             source: Source::Configured(kajiya),
             tonemap: ToneMapKind::Clamp,
+            diffuse_only: true,
         },
         Entry {
             number: Some(6),
@@ -208,6 +260,7 @@ pub fn all() -> Vec<Entry> {
             summary: "pure path tracing: emission from materials only; mirrors and glass; caustics for free",
             source: Source::Configured(pure),
             tonemap: ToneMapKind::Reinhard,
+            diffuse_only: false,
         },
     ]
 }

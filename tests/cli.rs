@@ -586,6 +586,35 @@ fn splatting_filters_size_the_heap_by_the_samples_a_pass_takes() {
 /// `--pass-samples` when it is not given (`trax render --help` says so).
 const DEFAULT_PASS_SAMPLES: u32 = 16;
 
+/// Step 05 treats every surface as diffuse: a path ends at a surface of `Kd` 0, so mirrors and
+/// glass come out black. `trax steps` says so, and a render with step 05 of a scene that has
+/// such surfaces warns, naming them; step 06 and scenes without them get no warning.
+#[test]
+fn step_05_warns_that_mirrors_and_glass_render_black() {
+    let dir = TestDir::new("step05-mirrors");
+    let steps = stdout(&assert_ok(trax(&dir.path, &["steps"])));
+    let line = steps.lines().find(|l| l.contains("kajiya-path-tracing")).expect("step 05 in `trax steps`");
+    assert_mentions(line, &["mirrors and glass", "black"]);
+
+    let caustics = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/caustics/caustics.obj");
+    let warnings = |args: &[&str]| -> Vec<String> {
+        let err = assert_success(&render(&dir, args));
+        err.lines().filter(|l| l.starts_with("warning: ")).map(str::to_string).collect()
+    };
+    for step in ["5", "kajiya-path-tracing"] {
+        let w = warnings(&["--step", step, "--model", path_arg(&caustics), "--num-samples", "1"]);
+        assert_eq!(w.len(), 1, "--step {step}: {w:?}");
+        assert_mentions(
+            &w[0],
+            &["caustics.obj", "'glass' (illum 7)", "'mirror' (illum 3)", "Kd 0", "black", "--step 6"],
+        );
+        // the light has Kd 0 too, but it emits: not black
+        assert!(!w[0].contains("'light'"), "{}", w[0]);
+    }
+    assert_eq!(warnings(&["--step", "6", "--model", path_arg(&caustics), "--num-samples", "1"]), Vec::<String>::new());
+    assert_eq!(warnings(&["--step", "5", "--num-samples", "1"]), Vec::<String>::new(), "the Cornell box");
+}
+
 #[test]
 fn steps_and_help() {
     let dir = TestDir::new("help");

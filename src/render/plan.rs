@@ -85,7 +85,7 @@ impl<'a> Plan<'a> {
         let settings = with_heap(settings, kernel.as_ref())?;
         let paths = args.scene_paths();
         let scene = load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
-        for w in &scene.warnings {
+        for w in scene.warnings.iter().chain(&entry.scene_warnings(&scene)) {
             eprintln!("warning: {w}");
         }
         let machine = Machine::load(&scene, &settings).map_err(|e| layout_error(e, &paths.model))?;
