@@ -5,7 +5,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use trax_sim::scene::{ObjModel, SceneError, load_obj, parse_light, parse_view, read_light_file, read_view_file};
+use trax_sim::scene::{
+    MemoryFiles, ObjModel, SceneError, ScenePaths, load_obj, load_scene, load_scene_with, parse_light, parse_view,
+    read_light_file, read_view_file,
+};
 
 /// A directory of fixture files, unique to one test, removed when the test ends.
 struct Fixture {
@@ -636,4 +639,67 @@ fn light_with_bad_values() {
     assert_error(&err, path, Some(2), &["intensity blue is inf"]);
     let err = parse_light("1 NaN 3\n", path).unwrap_err();
     assert_error(&err, path, Some(1), &["position y is NaN"]);
+}
+
+// ---------------------------------------------------------------------------------------
+// Scenes held in memory
+
+/// The Cornell box's files held in memory under `dir`, where no file exists on disk.
+fn cornell_in_memory(dir: &Path) -> MemoryFiles {
+    let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/cornell");
+    let mut files = MemoryFiles::new();
+    for name in ["cornell.obj", "cornell.mtl", "cornell.view", "cornell.light"] {
+        files.insert(dir.join(name), fs::read(cornell.join(name)).unwrap());
+    }
+    files
+}
+
+#[test]
+fn a_scene_held_in_memory_loads_as_from_disk() {
+    let dir = Path::new("(nowhere on disk)/cornell");
+    assert!(!dir.exists());
+    let files = cornell_in_memory(dir);
+    let model = dir.join("cornell.obj");
+    let ours = load_scene_with(&ScenePaths { model: model.clone(), ..Default::default() }, &files).unwrap();
+    let disk = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/cornell/cornell.obj");
+    let theirs = load_scene(&ScenePaths { model: disk, ..Default::default() }).unwrap();
+    assert_eq!(ours.triangles, theirs.triangles);
+    assert_eq!(ours.materials, theirs.materials);
+    assert_eq!((ours.view, ours.light), (theirs.view, theirs.light));
+    assert_eq!(ours.model_path, model);
+    assert_eq!(ours.view_path, Some(dir.join("cornell.view")), "the view beside the model, in memory");
+    assert_eq!(ours.light_path, Some(dir.join("cornell.light")));
+    assert!(ours.warnings.is_empty(), "{:?}", ours.warnings);
+}
+
+#[test]
+fn files_not_held_in_memory_come_from_disk() {
+    let fx = Fixture::new("memory_and_disk");
+    let light = fx.file("mine.light", "1 2 3\n4 5 6\n");
+    let dir = Path::new("(nowhere on disk)/cornell");
+    let files = cornell_in_memory(dir);
+    let paths = ScenePaths { model: dir.join("cornell.obj"), view: None, light: Some(light.clone()) };
+    let scene = load_scene_with(&paths, &files).unwrap();
+    assert_eq!((scene.light.position, scene.light.intensity), (Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0)));
+    assert_eq!(scene.light_path, Some(light));
+    // A view file that is neither in memory nor on disk.
+    let missing = fx.dir.join("absent.view");
+    let paths = ScenePaths { view: Some(missing.clone()), ..paths };
+    let err = load_scene_with(&paths, &files).unwrap_err();
+    assert_error(&err, &missing, None, &["cannot read the file"]);
+}
+
+#[test]
+fn errors_in_files_held_in_memory_name_them() {
+    let dir = Path::new("(in memory)");
+    let mut files = MemoryFiles::new();
+    files.insert(dir.join("bad.obj"), b"mtllib bad.mtl\nv 0 0 0\n".to_vec());
+    files.insert(dir.join("bad.mtl"), &b"newmtl m\nKd 1 2\n"[..]);
+    let err = load_scene_with(&ScenePaths { model: dir.join("bad.obj"), ..Default::default() }, &files).unwrap_err();
+    assert_error(&err, &dir.join("bad.mtl"), Some(2), &["Kd needs 1 number (grey) or 3 numbers", "found 2"]);
+    files.insert(dir.join("bad.mtl"), &b"newmtl m\n"[..]);
+    files.insert(dir.join("bad.obj"), &b"mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"[..]);
+    files.insert(dir.join("bad.view"), &b"0 0 0\n"[..]);
+    let err = load_scene_with(&ScenePaths { model: dir.join("bad.obj"), ..Default::default() }, &files).unwrap_err();
+    assert_error(&err, &dir.join("bad.view"), Some(1), &["found 3 numbers but a view file needs 15"]);
 }

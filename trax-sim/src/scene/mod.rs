@@ -2,7 +2,8 @@
 //!
 //! [`load_scene`] reads an OBJ model (with its MTL libraries), a TRaX `.view` file and a
 //! `.light` file. The result is plain host data; [`crate::layout`] turns it into the memory
-//! image that kernels see.
+//! image that kernels see. [`load_scene_with`] reads the files it finds in [`MemoryFiles`] from
+//! memory instead, for a scene built into a program.
 
 mod obj;
 mod view;
@@ -10,7 +11,9 @@ mod view;
 pub use obj::load_obj;
 pub use view::{parse_light, parse_view, read_light_file, read_view_file};
 
-use std::path::PathBuf;
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
@@ -169,16 +172,68 @@ pub struct ScenePaths {
 /// every input file's reader reports, [`FileError`]).
 pub type SceneError = FileError;
 
+/// Scene files held in memory, by path: a scene built into a program (with `include_bytes!`),
+/// which then loads from any directory. [`load_scene_with`] reads a path held here from memory
+/// and any other path from disk, so the files of a scene built in can be mixed with files on disk
+/// (a view or light file of the user's).
+#[derive(Clone, Debug, Default)]
+pub struct MemoryFiles {
+    files: HashMap<PathBuf, Cow<'static, [u8]>>,
+}
+
+impl MemoryFiles {
+    /// No files: every path is read from disk.
+    pub fn new() -> Self {
+        MemoryFiles::default()
+    }
+
+    /// Holds `bytes` as the file at `path` (replacing what was there).
+    pub fn insert(&mut self, path: impl Into<PathBuf>, bytes: impl Into<Cow<'static, [u8]>>) -> &mut Self {
+        self.files.insert(path.into(), bytes.into());
+        self
+    }
+
+    /// Whether `path` is held here.
+    pub fn contains(&self, path: &Path) -> bool {
+        self.files.contains_key(path)
+    }
+
+    /// Whether `path` is a file, held here or on disk.
+    fn is_file(&self, path: &Path) -> bool {
+        self.contains(path) || path.is_file()
+    }
+
+    /// The bytes of the file at `path`, from memory if it is held here, else from disk.
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        match self.files.get(path) {
+            Some(bytes) => Ok(bytes.to_vec()),
+            None => std::fs::read(path),
+        }
+    }
+
+    /// The text of the file at `path` (see [`crate::error::read_text`] for the errors).
+    fn read_text(&self, path: &Path) -> Result<String, SceneError> {
+        let bytes = self.read(path).map_err(|e| FileError::new(path, None, format!("cannot read the file: {e}")))?;
+        crate::error::decode_text(bytes, path)
+    }
+}
+
 /// Loads a model with its view and light. See [`ScenePaths`] for how missing files are found.
 pub fn load_scene(paths: &ScenePaths) -> Result<Scene, SceneError> {
-    let model = load_obj(&paths.model)?;
+    load_scene_with(paths, &MemoryFiles::new())
+}
+
+/// [`load_scene`], reading each file held in `files` from memory (the model, its MTL libraries,
+/// the view and light files given or guessed beside the model) and every other from disk.
+pub fn load_scene_with(paths: &ScenePaths, files: &MemoryFiles) -> Result<Scene, SceneError> {
+    let model = obj::load_obj_in(&paths.model, files)?;
     let mut warnings = model.warnings;
 
     let view_path = match &paths.view {
         Some(p) => p.clone(),
         None => {
             let guess = paths.model.with_extension("view");
-            if guess.is_file() {
+            if files.is_file(&guess) {
                 guess
             } else {
                 return Err(SceneError::new(
@@ -189,14 +244,14 @@ pub fn load_scene(paths: &ScenePaths) -> Result<Scene, SceneError> {
             }
         }
     };
-    let view = read_view_file(&view_path)?;
+    let view = parse_view(&files.read_text(&view_path)?, &view_path)?;
 
     let (light, light_path) = match &paths.light {
-        Some(p) => (read_light_file(p)?, Some(p.clone())),
+        Some(p) => (parse_light(&files.read_text(p)?, p)?, Some(p.clone())),
         None => {
             let guess = paths.model.with_extension("light");
-            if guess.is_file() {
-                (read_light_file(&guess)?, Some(guess))
+            if files.is_file(&guess) {
+                (parse_light(&files.read_text(&guess)?, &guess)?, Some(guess))
             } else {
                 warnings.push(format!(
                     "no light file given and {} does not exist: using TRaX's default point light at (7.97, 1.4, -1.74)",

@@ -22,8 +22,8 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{Material, ObjModel, SceneError, SceneTriangle};
-use crate::error::{decode_text, read_text};
+use super::{Material, MemoryFiles, ObjModel, SceneError, SceneTriangle};
+use crate::error::decode_text;
 
 /// Loads an OBJ model and the MTL libraries it names (relative to the OBJ's directory).
 ///
@@ -32,9 +32,14 @@ use crate::error::{decode_text, read_text};
 /// or with a material no library defines, get `materials.len()` (the default grey that is
 /// appended later).
 pub fn load_obj(path: &Path) -> Result<ObjModel, SceneError> {
-    let text = read_text(path)?;
+    load_obj_in(path, &MemoryFiles::default())
+}
+
+/// [`load_obj`], reading the OBJ and its libraries from `files` where they are there.
+pub(super) fn load_obj_in(path: &Path, files: &MemoryFiles) -> Result<ObjModel, SceneError> {
+    let text = files.read_text(path)?;
     let dir = path.parent().unwrap_or(Path::new(""));
-    let prepared = prepare_obj(&text, path, dir)?;
+    let prepared = prepare_obj(&text, path, dir, files)?;
     let mut warnings = prepared.warnings;
 
     // tobj's optional features add fields; the struct update keeps this building with them.
@@ -182,7 +187,7 @@ fn check_finite(values: &[f32], tokens: &[&str], path: &Path, line: usize, what:
     }
 }
 
-fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, SceneError> {
+fn prepare_obj(text: &str, path: &Path, dir: &Path, files: &MemoryFiles) -> Result<PreparedObj, SceneError> {
     let mut out = String::with_capacity(text.len());
     let mut libraries = Vec::new();
     let mut warnings = Vec::new();
@@ -289,11 +294,12 @@ fn prepare_obj(text: &str, path: &Path, dir: &Path) -> Result<PreparedObj, Scene
                 // A single name may contain spaces; otherwise the names are separated by
                 // whitespace.
                 let names: Vec<&str> =
-                    if dir.join(rest).is_file() { vec![rest] } else { rest.split_whitespace().collect() };
+                    if files.is_file(&dir.join(rest)) { vec![rest] } else { rest.split_whitespace().collect() };
                 let mut combined = String::new();
                 for name in names {
                     let mtl_path = dir.join(name);
-                    let bytes = std::fs::read(&mtl_path)
+                    let bytes = files
+                        .read(&mtl_path)
                         .map_err(|e| err(format!("cannot read material library {}: {e}", mtl_path.display())))?;
                     let mtl_text = decode_text(bytes, &mtl_path)?;
                     let (normalised, names) = prepare_mtl(&mtl_text, &mtl_path)?;

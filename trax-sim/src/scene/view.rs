@@ -7,8 +7,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{PointLight, SceneError, View};
-use crate::error::read_text;
+use super::{MemoryFiles, PointLight, SceneError, View};
 
 /// The fifteen numbers of a view file, in file order.
 const VIEW_FIELDS: [&str; 15] = [
@@ -150,7 +149,7 @@ pub fn parse_view(text: &str, path: &Path) -> Result<View, SceneError> {
 
 /// Reads and parses a TRaX `.view` file (see [`parse_view`]).
 pub fn read_view_file(path: &Path) -> Result<View, SceneError> {
-    parse_view(&read_text(path)?, path)
+    parse_view(&MemoryFiles::default().read_text(path)?, path)
 }
 
 /// Parses the text of a `.light` file: a position (3 numbers, as in TRaX), optionally
@@ -199,5 +198,5 @@ pub fn parse_light(text: &str, path: &Path) -> Result<PointLight, SceneError> {
 
 /// Reads and parses a `.light` file (see [`parse_light`]).
 pub fn read_light_file(path: &Path) -> Result<PointLight, SceneError> {
-    parse_light(&read_text(path)?, path)
+    parse_light(&MemoryFiles::default().read_text(path)?, path)
 }
