@@ -79,7 +79,7 @@ pub fn bench(args: &BenchArgs) -> Result<Vec<BenchResult>> {
     for e in &entries {
         args.path.check_for(e)?;
     }
-    let scene = load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() })
+    let scene = crate::load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() })
         .map_err(|e| Error::input(e.to_string()))?;
     entries.iter().map(|e| bench_one(args, e, &scene)).collect()
 }

@@ -14,12 +14,40 @@ pub use error::{Error, ErrorKind};
 
 use std::path::PathBuf;
 
-/// The repository's `scenes/` directory (where the default scene lives).
+use trax_sim::scene::{MemoryFiles, Scene, SceneError, ScenePaths, load_scene_with};
+
+/// The source tree's `scenes/` directory, for examples and tests run from the source tree.
+/// `trax` itself does not look there: its default scene is built in ([`default_model`]).
 pub fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
 }
 
-/// The default scene: the Cornell box.
+/// The directory the built-in files appear to be in. No file on disk is there, so the built-in
+/// files never stand in for a file of the user's, and messages name them as built in.
+pub const BUILT_IN: &str = "<built-in>";
+
+/// The default scene: the Cornell box of `scenes/cornell/`, built into `trax`, so that `trax
+/// render` with no `--model` renders it from any directory, wherever the binary was moved or
+/// installed. Its view and light files are found beside it, built in too.
 pub fn default_model() -> PathBuf {
-    scenes_dir().join("cornell").join("cornell.obj")
+    PathBuf::from(BUILT_IN).join("cornell").join("cornell.obj")
+}
+
+/// The files built into `trax`: the Cornell box's OBJ, MTL, view and light files, under
+/// [`BUILT_IN`]`/cornell/`, as they were in `scenes/cornell/` when `trax` was built.
+pub fn built_in_files() -> MemoryFiles {
+    let dir = PathBuf::from(BUILT_IN).join("cornell");
+    let mut files = MemoryFiles::new();
+    files
+        .insert(dir.join("cornell.obj"), &include_bytes!("../scenes/cornell/cornell.obj")[..])
+        .insert(dir.join("cornell.mtl"), &include_bytes!("../scenes/cornell/cornell.mtl")[..])
+        .insert(dir.join("cornell.view"), &include_bytes!("../scenes/cornell/cornell.view")[..])
+        .insert(dir.join("cornell.light"), &include_bytes!("../scenes/cornell/cornell.light")[..]);
+    files
+}
+
+/// Loads a scene as [`trax_sim::scene::load_scene`] does, reading the [`built_in_files`] from
+/// memory and every other file from disk.
+pub fn load_scene(paths: &ScenePaths) -> Result<Scene, SceneError> {
+    load_scene_with(paths, &built_in_files())
 }

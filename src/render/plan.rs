@@ -84,7 +84,7 @@ impl<'a> Plan<'a> {
         settings.num_samples = largest_pass(pass_samples, args.num_samples, saved.as_ref());
         let settings = with_heap(settings, kernel.as_ref())?;
         let paths = args.scene_paths();
-        let scene = load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
+        let scene = crate::load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
         for w in scene.warnings.iter().chain(&entry.scene_warnings(&scene)) {
             eprintln!("warning: {w}");
         }
