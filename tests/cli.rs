@@ -446,6 +446,26 @@ fn hardware_thread_product_overflow_is_an_error() {
     }
 }
 
+/// `--background R G B`: three finite numbers >= 0, once; anything else is a usage error
+/// naming the flag, before anything is read or rendered.
+#[test]
+fn bad_backgrounds_are_usage_errors_naming_the_flag() {
+    let dir = TestDir::new("bad-background");
+    for (args, needles) in [
+        (vec!["--background", "1", "-1", "0"], vec!["--background 1 -1 0", ">= 0"]),
+        (vec!["--background", "nan", "0", "0"], vec!["--background NaN 0 0", "finite"]),
+        (vec!["--background", "0", "inf", "0"], vec!["--background 0 inf 0", "finite"]),
+        (vec!["--background", "0", "0", "0", "--background", "1", "1", "1"], vec!["--background", "once"]),
+        // clap's own: too few numbers, or not numbers
+        (vec!["--background", "1", "1"], vec!["--background", "3 values"]),
+        (vec!["--background", "white", "0", "0"], vec!["--background", "white"]),
+    ] {
+        let err = assert_usage_error(&render(&dir, &args), &dir);
+        assert_mentions(&err, &needles);
+    }
+    assert_ok(render(&dir, &["--background", "0", "0.5", "2"]));
+}
+
 #[test]
 fn unknown_step_lists_the_kernels() {
     let dir = TestDir::new("unknown-step");

@@ -45,6 +45,17 @@ pub struct RenderArgs {
     /// The camera's far distance (camera word 33)
     #[arg(long, default_value_t = 1000.0)]
     pub far_value: f32,
+    /// Background colour, linear RGB, each a number >= 0, written where header word 11
+    /// points: what a camera ray that hits nothing shows. TRaX's white is the default;
+    /// independent renderers use black (0 0 0)
+    #[arg(
+        long,
+        num_args = 3,
+        value_names = ["R", "G", "B"],
+        allow_negative_numbers = true,
+        default_values_t = [1.0f32, 1.0, 1.0]
+    )]
+    pub background: Vec<f32>,
     /// Write PREFIX.png (clamped, sRGB) and PREFIX.exr (linear float)
     #[arg(long, default_value = "out", value_name = "PREFIX")]
     pub output_prefix: PathBuf,
@@ -157,6 +168,12 @@ impl RenderArgs {
         }
     }
 
+    /// `--background` as a colour; white if the flag does not hold three numbers (which
+    /// [`RenderArgs::check`] refuses).
+    pub fn background_colour(&self) -> [f32; 3] {
+        <[f32; 3]>::try_from(self.background.as_slice()).unwrap_or([1.0; 3])
+    }
+
     /// The settings the flags ask for; the machine is laid out with a pass's samples instead of
     /// `num_samples`, and with the kernel's heap (see [`with_heap`](super::with_heap)).
     pub fn settings(&self) -> Settings {
@@ -167,6 +184,7 @@ impl RenderArgs {
             ray_depth: self.ray_depth,
             epsilon: self.epsilon,
             far: self.far_value,
+            background: self.background_colour(),
             hardware: Hardware {
                 num_l2s: self.num_l2s,
                 num_tms: self.num_tms,
@@ -194,6 +212,20 @@ impl RenderArgs {
         };
         self.path.validate()?;
         self.path.check_for(&entry)?;
+        if self.background.len() != 3 {
+            // clap takes three numbers each time the flag is given
+            return Err(Error::usage(format!(
+                "--background is given {} times: give it once, as three numbers R G B",
+                self.background.len() / 3
+            )));
+        }
+        if self.background.iter().any(|c| !(c.is_finite() && *c >= 0.0)) {
+            let given: Vec<String> = self.background.iter().map(|c| c.to_string()).collect();
+            return Err(Error::usage(format!(
+                "--background {}: give three numbers R G B, each finite and >= 0 (linear RGB; 1 1 1 is white)",
+                given.join(" ")
+            )));
+        }
         self.settings().validate().map_err(|e| Error::usage(e.to_string()))?;
         if self.timed() {
             // A timed render is one run of all its samples: split into passes, or continued

@@ -10,7 +10,7 @@
 //! of 8 strictly above → BVH nodes (8 words each) → triangles (11 words each, BVH order) →
 //! texture coordinates (9 floats a triangle) → vertex normals (9 floats a triangle) → node
 //! costs → subtree sizes → rotated flags (one word a node each) → camera at end + 1 (34 words)
-//! → background at camera + 35 (3 floats, white) → light (3 floats of position, then, ours,
+//! → background at camera + 35 (3 floats, [`Settings::background`], TRaX's white by default) → light (3 floats of position, then, ours,
 //! 3 floats of intensity, the emitter list's address and its length) → permutation table
 //! (512 ints) → Hammersley points (512 floats) → **emitter list** (ours: 2 words for each
 //! triangle whose material emits, in BVH order: the triangle's address, and the running sum of
@@ -127,6 +127,9 @@ pub struct Settings {
     /// The camera's far distance (`--far-value`).
     pub far: f32,
     pub hardware: Hardware,
+    /// The background colour, linear RGB, written at header word 11's address: what a camera
+    /// ray that hits nothing shows. TRaX's loader writes white; simtrax's `--background`.
+    pub background: [f32; 3],
     /// Words of free memory after the image (region "heap", from `END + 2` to word 15),
     /// for kernels that keep data between passes. TRaX's memory is all free past END.
     pub heap_words: u32,
@@ -142,6 +145,7 @@ impl Default for Settings {
             epsilon: 1e-4,
             far: 1000.0,
             hardware: Hardware::default(),
+            background: [1.0; 3],
             heap_words: 0,
         }
     }
@@ -227,6 +231,13 @@ impl Settings {
                 name: "epsilon",
                 value: self.epsilon.to_string(),
                 allowed: "a finite number >= 0".into(),
+            });
+        }
+        if !self.background.iter().all(|c| c.is_finite() && *c >= 0.0) {
+            return Err(LayoutError::Setting {
+                name: "background",
+                value: format!("{:?}", self.background),
+                allowed: "three finite numbers >= 0".into(),
             });
         }
         if !(self.far.is_finite() && self.far > 0.0) {
@@ -570,7 +581,7 @@ pub fn build(scene: &Scene, settings: &Settings) -> Result<Image, LayoutError> {
     }
 
     memory.write_f32s(layout.camera as usize, &camera_block(&scene.view, settings.far));
-    memory.write_f32s(layout.background as usize, &[1.0, 1.0, 1.0]);
+    memory.write_f32s(layout.background as usize, &settings.background);
     memory.write_f32s(layout.light as usize, &scene.light.position.to_array());
     memory.write_f32s(layout.light as usize + 3, &scene.light.intensity.to_array());
     memory.write_i32s(layout.light as usize + 6, &[layout.emitters as i32, layout.num_emitters as i32]);

@@ -21,6 +21,7 @@ fn machine() -> Machine {
         epsilon: 0.25,
         far: 1000.0,
         hardware: Hardware { num_l2s: 1, num_tms: 2, thread_procs: 4, threads_per_proc: 1 },
+        background: [1.0; 3],
         heap_words: 0,
     };
     Machine::load(&scene, &settings).unwrap()

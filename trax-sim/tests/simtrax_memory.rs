@@ -48,6 +48,8 @@ fn square() -> Case {
             epsilon: 1e-4,
             far: 1000.0,
             hardware: Hardware { num_l2s: 1, num_tms: 4, thread_procs: 32, threads_per_proc: 1 },
+            // simtrax's loader writes white whatever --background says
+            background: [1.0; 3],
             heap_words: 0,
         },
     }
@@ -66,6 +68,7 @@ fn tilted() -> Case {
             epsilon: 0.001,
             far: 1000.0,
             hardware: Hardware { num_l2s: 1, num_tms: 3, thread_procs: 5, threads_per_proc: 1 },
+            background: [1.0; 3],
             heap_words: 0,
         },
     }
