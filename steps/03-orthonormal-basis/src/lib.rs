@@ -30,28 +30,23 @@
 //! *negative* component, which is the axis closest to `-n` whenever that component is large.
 //! For `n = (-1, 0, 0)` it picks `(1, 0, 0)`: then `n × a = 0`, and normalising the zero vector
 //! divides 0 by 0, so every component of `x` (and then of `y`) is NaN. The same happens for
-//! `(0, -1, 0)` and `(0, 0, -1)`. These are no corner cases: in the Cornell box the ceiling and
-//! the back wall face the camera with exactly these normals, and the red wall's is less than a
-//! degree from `-x`, where the slide's axis leaves a cross product only 0.013 long. [`slide_axis`]
-//! keeps the slide's comparison so the failure can be shown:
+//! `(0, -1, 0)` and `(0, 0, -1)`:
 //!
 //! ```
-//! use step03_orthonormal_basis::{slide_axis, smallest_axis};
 //! use trax_sim::prelude::Vec3;
 //!
-//! let n = Vec3::new(-1.0, 0.0, 0.0);
-//! let a = slide_axis(n);
-//! assert_eq!(a, Vec3::X); // parallel to n
-//! assert_eq!(n.cross(a), Vec3::ZERO);
-//! assert!(n.cross(a).normalize().is_nan()); // 0 / 0
-//!
-//! // Comparing magnitudes picks an axis n is perpendicular to.
-//! assert_eq!(smallest_axis(n), Vec3::Z);
+//! let n = Vec3::NEG_X;
+//! // The slide's comparison takes the x axis here, since -1 < 0: parallel to n.
+//! assert_eq!(n.cross(Vec3::X), Vec3::ZERO);
+//! assert!(n.cross(Vec3::X).normalize().is_nan()); // 0 / 0
 //! ```
 //!
-//! [`smallest_axis`], which [`Onb::from_normal`] uses, compares `|n.x|`, `|n.y|`, `|n.z|` and
-//! otherwise keeps the slide's if / else-if / else order (so ties go the same way). The axis
-//! it picks carries the smallest component of a unit vector, at most `1/√3` in size, so
+//! These are no corner cases: in the Cornell box the ceiling and the back wall face the camera
+//! with exactly these normals, and the red wall's is less than a degree from `-x`, where the
+//! slide's axis leaves a cross product only 0.013 long.
+//!
+//! The fix is to compare the sizes `|n.x|`, `|n.y|`, `|n.z|` ([`smallest_axis`]). The axis it
+//! picks carries the smallest component of a unit vector, at most `1/√3` in size, so
 //! `|n × a| >= √(2/3)` and the normalisation is always safe.
 //!
 //! # A branch-free alternative
@@ -59,7 +54,7 @@
 //! [`Onb::from_normal_duff`] is the construction of Duff et al., "Building an Orthonormal
 //! Basis, Revisited" (JCGT 2017): closed-form tangents with one `copysign` and no axis choice,
 //! accurate right up to `n = -z`. It is provided for comparison; the tests hold both
-//! constructions to the same accuracy.
+//! constructions to the same properties and the same accuracy.
 //!
 //! # Your part
 //!
@@ -67,7 +62,14 @@
 //! [`Onb::to_local`]. Then render [`kernel`]: the tangent `x` shown as a colour. The box is
 //! made of flat triangles, so each wall, block face and the floor comes out in a flat colour;
 //! a black wall means a NaN basis (the PNG writer shows NaN as 0).
+//!
+//! The tests judge what the lesson asks of each function, not one way to write it: that
+//! [`smallest_axis`] returns an axis of the smallest component in size; that the frame of
+//! [`Onb::from_normal`] has `z = n`, is orthonormal and right-handed for every unit normal,
+//! the axes and their neighbours included; and that [`Onb::to_world`] and [`Onb::to_local`]
+//! change coordinates between the frame and the world, each the inverse of the other.
 
+use step01_pixel_sampling::{facing_normal, pixel_centre};
 use trax_sim::prelude::*;
 
 /// An orthonormal frame: `z` is the surface normal, `x` and `y` are tangents, and
@@ -80,8 +82,14 @@ pub struct Onb {
 }
 
 impl Onb {
-    /// The lecture's frame around the unit normal `n` (slides 20-22), with the axis chosen by
-    /// [`smallest_axis`]: `z = n` exactly, `x = normalize(n × axis)`, `y = n × x`.
+    /// A frame around the unit normal `n`: `z = n`, `x` and `y` unit tangents perpendicular to
+    /// each other, `x × y = z`, accurate (orthonormal to float precision, never NaN) for every
+    /// unit normal, the coordinate axes of either sign included.
+    ///
+    /// That is the contract the tests check; any construction that meets it passes. The one to
+    /// write is the lecture's (slides 20-22), with the axis of [`smallest_axis`]: `x` is the
+    /// normalised cross product of `n` with the axis, `y` the cross product of `n` with `x`
+    /// (the module's introduction says why each step holds).
     pub fn from_normal(n: Vec3) -> Onb {
         // BEGIN SOLUTION
         let x = n.cross(smallest_axis(n)).normalize();
@@ -122,22 +130,14 @@ impl Onb {
     }
 }
 
-/// The axis slide 21 picks, comparing the raw components of `n`. **Wrong** for normals with a
-/// large negative component: for `(-1, 0, 0)` it returns `(1, 0, 0)`, parallel to `n`, and the
-/// basis built from it is NaN. Kept to show the failure; use [`smallest_axis`].
-pub fn slide_axis(n: Vec3) -> Vec3 {
-    if n.x < n.y && n.x < n.z {
-        Vec3::X
-    } else if n.y < n.z {
-        Vec3::Y
-    } else {
-        Vec3::Z
-    }
-}
-
-/// The coordinate axis along which `n` has its smallest component in magnitude: the slide's
-/// if / else-if / else chain on `|n.x|`, `|n.y|`, `|n.z|`. For a unit `n` the result is never
-/// close to parallel to `n`.
+/// The coordinate axis, one of `(1, 0, 0)`, `(0, 1, 0)`, `(0, 0, 1)`, along which `n` has its
+/// smallest component **in size**: slide 21's choice with the slide's comparison of signed
+/// components replaced by one of `|n.x|`, `|n.y|`, `|n.z|`. When two or three sizes tie for the
+/// smallest, any of the tied axes will do (the tests accept each). For a unit `n` the result is
+/// never close to parallel to `n`.
+///
+/// This function's contract is the lesson's construction itself: the tests check the axis it
+/// returns, not only the frame built from it.
 pub fn smallest_axis(n: Vec3) -> Vec3 {
     // BEGIN SOLUTION
     let a = n.abs();
@@ -163,27 +163,26 @@ pub fn smallest_axis(n: Vec3) -> Vec3 {
 /// would only blur the edges between faces), but the workload, and the ray count in the
 /// report, grow with the sample count.
 pub fn kernel(ctx: &mut ThreadContext, px: Pixel) {
-    show_tangent(ctx, px, |onb| onb.x);
+    show_tangent(ctx, px, Onb::from_normal, |onb| onb.x);
 }
 
 /// As [`kernel`], but shows the second tangent `y`.
 pub fn kernel_y(ctx: &mut ThreadContext, px: Pixel) {
-    show_tangent(ctx, px, |onb| onb.y);
+    show_tangent(ctx, px, Onb::from_normal, |onb| onb.y);
 }
 
-fn show_tangent(ctx: &mut ThreadContext, px: Pixel, tangent: fn(&Onb) -> Vec3) {
-    let (w, h) = (ctx.width() as f32, ctx.height() as f32);
-    let x = 2.0 * (px.j as f32 - w / 2.0 + 0.5) / w;
-    let y = 2.0 * (px.i as f32 - h / 2.0 + 0.5) / h;
+/// What [`kernel`] and [`kernel_y`] do, for any construction of the frame (`basis`) and either
+/// tangent (`tangent`): the mean over `--num-samples` rays through the pixel centre of
+/// `tangent(basis(n))·0.5 + 0.5` at the first hit, `n` the geometric normal turned to face the
+/// ray (step 01's [`facing_normal`]); the background where the ray misses.
+pub fn show_tangent(ctx: &mut ThreadContext, px: Pixel, basis: fn(Vec3) -> Onb, tangent: fn(&Onb) -> Vec3) {
+    let (x, y) = pixel_centre(px.i, px.j, ctx.width() as u32, ctx.height() as u32);
     let samples = ctx.num_samples();
     let mut sum = Vec3::ZERO;
     for _ in 0..samples {
         let ray = ctx.camera().make_ray(x, y);
         sum += match ctx.bvh().intersect(&ray) {
-            Some(hit) => {
-                let normal = if hit.normal.dot(ray.dir) > 0.0 { -hit.normal } else { hit.normal };
-                tangent(&Onb::from_normal(normal)) * 0.5 + Vec3::splat(0.5)
-            }
+            Some(hit) => tangent(&basis(facing_normal(&hit, &ray))) * 0.5 + Vec3::splat(0.5),
             None => ctx.background(),
         };
     }
