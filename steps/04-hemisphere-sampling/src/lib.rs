@@ -75,9 +75,14 @@
 //!
 //! Write the bodies of the samplers and pdfs ([`sample_hemicube_rejection`],
 //! [`uniform_hemisphere_pdf`], [`sample_disc_rejection`], [`project_to_hemisphere`],
-//! [`sample_cosine_hemisphere`], [`cosine_hemisphere_pdf`]), of [`hemisphere_direction`] and of
-//! [`ambient_visibility`]. The tests compare the histograms of a million directions of each
-//! sampler with its pdf, and render the Cornell box with both samplers.
+//! [`sample_cosine_hemisphere`], [`cosine_hemisphere_pdf`]) and of [`ambient_visibility`];
+//! [`hemisphere_direction`] is step 03's [`Onb::to_world`].
+//!
+//! The tests judge what each function computes, not how: they compare the histogram of a
+//! million directions of each sampler with the density it must have (whatever order it draws
+//! its random numbers in), check each pdf against its formula, the projection against its
+//! definition, and the ambient-occlusion estimate against answers worked out by hand, and they
+//! render the Cornell box with both samplers.
 
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -94,7 +99,8 @@ use trax_sim::prelude::*;
 ///
 /// Draws points in the half cube `[-1, 1] x [-1, 1] x [0, 1]` until one lies inside the unit
 /// half-ball, and not at its centre (which has no direction), then scales it to length 1. Uses
-/// three uniform numbers a try, about 1.9 tries on average. Pdf: [`uniform_hemisphere_pdf`].
+/// three uniform numbers a try, in any order, about 1.9 tries on average. Pdf:
+/// [`uniform_hemisphere_pdf`].
 pub fn sample_hemicube_rejection(rng: &mut impl Uniform) -> Vec3 {
     // BEGIN SOLUTION
     loop {
@@ -195,12 +201,11 @@ impl HemisphereSampler {
 }
 
 /// The world direction of the local direction `local = (u, v, w)` in the frame `onb`:
-/// `X·u + Y·v + N·w` (slide 26). A direction around +z becomes one around the normal `onb.z`,
-/// at the same angle θ from it, so the pdf of the result is the pdf of `local`.
+/// `X·u + Y·v + N·w` (slide 26), which is step 03's [`Onb::to_world`]. A direction around +z
+/// becomes one around the normal `onb.z`, at the same angle θ from it, so the pdf of the result
+/// is the pdf of `local`. Provided: the step-03 function under the name the later steps use.
 pub fn hemisphere_direction(onb: &Onb, local: Vec3) -> Vec3 {
-    // BEGIN SOLUTION
-    onb.x * local.x + onb.y * local.y + onb.z * local.z
-    // END SOLUTION
+    onb.to_world(local)
 }
 
 // ---- Ambient occlusion -----------------------------------------------------------------------
@@ -321,15 +326,27 @@ impl AmbientOcclusion {
     /// The colour seen along the camera ray `ray`: the background if it hits nothing, else
     /// direct light, the ambient term scaled by the ambient visibility, and emission.
     pub fn shade_ray(&self, ctx: &mut ThreadContext, ray: &Ray, ao: &AoSettings) -> Vec3 {
-        match ctx.bvh().intersect(ray) {
-            Some(hit) => {
-                let material = ctx.material(hit.material);
-                let n = facing_normal(&hit, ray);
-                let a = ambient_visibility(ctx, self.sampler, ray.at(hit.t), n, ao);
-                direct_light(ctx, ray, &hit) + AMBIENT * material.kd * a + material.emission
-            }
-            None => ctx.background(),
+        shade_occluded(ctx, ray, |ctx, p, n| ambient_visibility(ctx, self.sampler, p, n, ao))
+    }
+}
+
+/// The shading of [`AmbientOcclusion::shade_ray`] with the ambient visibility estimated by
+/// `visibility(ctx, p, n)` at the hit point `p` with facing normal `n`: the background if the ray
+/// hits nothing, else `direct light + AMBIENT · kd · A + emission`. The tests shade with it to
+/// judge an estimator of `A` in a whole scene.
+pub fn shade_occluded(
+    ctx: &mut ThreadContext,
+    ray: &Ray,
+    mut visibility: impl FnMut(&mut ThreadContext, Vec3, Vec3) -> f32,
+) -> Vec3 {
+    match ctx.bvh().intersect(ray) {
+        Some(hit) => {
+            let material = ctx.material(hit.material);
+            let n = facing_normal(&hit, ray);
+            let a = visibility(ctx, ray.at(hit.t), n);
+            direct_light(ctx, ray, &hit) + AMBIENT * material.kd * a + material.emission
         }
+        None => ctx.background(),
     }
 }
 
