@@ -10,6 +10,9 @@
 //! every mutant. This crate holds code that gives the solutions away (a mutant is a solution
 //! with one mistake): it is never part of a student release.
 
+pub mod step03;
+pub mod step04;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// What a check did with an implementation.
