@@ -1,19 +1,21 @@
 //! Step 03's checks against the catalogue: every planted mistake fails at least one of them,
 //! every alternative construction passes them all.
 //!
-//! Steps 01 and 02 have no checks that take an implementation yet, so "not blamed on an earlier
-//! step" is not asserted here: their tests call only their own functions, which no mutant of
-//! this step changes.
+//! "Not blamed on an earlier step" is asserted against step 01's checks (step 02's do not take an
+//! implementation yet). It holds by construction, since those checks call only step 01's
+//! functions, which no mutant of this step changes; it is asserted so that it stays so.
 //!
 //! Run with `--nocapture` to see which checks catch each mutant.
 
 #[path = "../../steps/03-orthonormal-basis/tests/checks/mod.rs"]
 mod checks;
+#[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
+mod step01_checks;
 
 use glam::Vec3;
 use step03_orthonormal_basis::{Onb, show_tangent, smallest_axis};
 use trax_catalogue::step03::{alternatives, mutants};
-use trax_catalogue::{assert_accepted, assert_caught, check};
+use trax_catalogue::{assert_accepted, assert_caught, assert_not_blamed_on, check};
 use trax_sim::prelude::*;
 
 /// The functions a student writes in step 03.
@@ -60,6 +62,27 @@ fn all_checks(s: Step03) -> Checks {
     ]
 }
 
+/// Step 01's checks on step 01's reference functions, which no mutant here changes.
+fn step01_checks() -> Checks {
+    let s = &step01_pixel_sampling::PIXEL_SAMPLING;
+    vec![
+        check("pixel_centre_is_the_middle_of_the_pixel", move || {
+            step01_checks::pixel_centre_is_the_middle_of_the_pixel(s)
+        }),
+        check("pixel_offset_stays_in_the_pixel", move || step01_checks::pixel_offset_stays_in_the_pixel(s)),
+        check("pixel_offset_is_uniform_over_the_pixel", move || {
+            step01_checks::pixel_offset_is_uniform_over_the_pixel(s)
+        }),
+        check("the_kernel_samples_the_whole_pixel", move || step01_checks::the_kernel_samples_the_whole_pixel(s)),
+        check("jittered_offset_gives_each_stratum_one_sample", move || {
+            step01_checks::jittered_offset_gives_each_stratum_one_sample(s)
+        }),
+        check("jittered_offset_is_uniform_within_each_stratum", move || {
+            step01_checks::jittered_offset_is_uniform_within_each_stratum(s)
+        }),
+    ]
+}
+
 #[test]
 fn the_reference_solution_passes_every_check() {
     assert_accepted("the reference solution", all_checks(REFERENCE));
@@ -95,6 +118,9 @@ fn every_mutant_is_caught() {
     for (name, s) in cases {
         assert_caught(name, all_checks(s));
     }
+    // Step 01's checks read only step 01's functions, the same for every mutant here: once is
+    // enough (a check is deterministic: the same functions, the same verdict).
+    assert_not_blamed_on("step 01", "the mutants of step 03", step01_checks());
 }
 
 #[test]

@@ -1,13 +1,17 @@
 //! Step 04's checks against the catalogue: every planted mistake fails at least one of them and
 //! none of step 03's; every alternative passes them all.
 //!
-//! Steps 01 and 02 have no checks that take an implementation yet: "not blamed on an earlier
-//! step" is asserted against step 03's checks only.
+//! "Not blamed on an earlier step" is asserted against the checks of steps 01 and 03 (step 02's
+//! do not take an implementation yet). It holds by construction, since those checks call only
+//! their own step's functions, which no mutant of this step changes; it is asserted so that it
+//! stays so.
 //!
 //! Run with `--nocapture` to see which checks catch each mutant.
 
 #[path = "../../steps/04-hemisphere-sampling/tests/checks/mod.rs"]
 mod checks;
+#[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
+mod step01_checks;
 #[path = "../../steps/03-orthonormal-basis/tests/checks/mod.rs"]
 mod step03_checks;
 
@@ -216,11 +220,37 @@ fn step03_checks() -> Checks {
     ]
 }
 
-fn assert_all_caught(cases: Vec<(&str, Step04)>) {
+/// Step 01's checks on step 01's reference functions, which no mutant here changes.
+fn step01_checks() -> Checks {
+    let s = &step01_pixel_sampling::PIXEL_SAMPLING;
+    vec![
+        check("pixel_centre_is_the_middle_of_the_pixel", move || {
+            step01_checks::pixel_centre_is_the_middle_of_the_pixel(s)
+        }),
+        check("pixel_offset_stays_in_the_pixel", move || step01_checks::pixel_offset_stays_in_the_pixel(s)),
+        check("pixel_offset_is_uniform_over_the_pixel", move || {
+            step01_checks::pixel_offset_is_uniform_over_the_pixel(s)
+        }),
+        check("the_kernel_samples_the_whole_pixel", move || step01_checks::the_kernel_samples_the_whole_pixel(s)),
+        check("jittered_offset_gives_each_stratum_one_sample", move || {
+            step01_checks::jittered_offset_gives_each_stratum_one_sample(s)
+        }),
+        check("jittered_offset_is_uniform_within_each_stratum", move || {
+            step01_checks::jittered_offset_is_uniform_within_each_stratum(s)
+        }),
+    ]
+}
+
+/// Asserts that each of `cases` fails a check of this step and none of steps 01 and 03. The
+/// earlier steps' checks read only their own step's functions, the same for every mutant here,
+/// so they run once for the group (a check is deterministic: the same functions, the same
+/// verdict).
+fn assert_all_caught(group: &str, cases: Vec<(&str, Step04)>) {
     for (name, s) in cases {
         assert_caught(name, all_checks(s));
-        assert_not_blamed_on("step 03", name, step03_checks());
     }
+    assert_not_blamed_on("step 01", group, step01_checks());
+    assert_not_blamed_on("step 03", group, step03_checks());
 }
 
 #[test]
@@ -230,114 +260,130 @@ fn the_reference_solution_passes_every_check() {
 
 #[test]
 fn every_mutant_of_the_uniform_sampler_is_caught() {
-    assert_all_caught(vec![
-        (
-            "sample_hemicube_rejection without rejection",
-            warps(Warps { hemicube: mutants::hemicube_without_rejection, ..REFERENCE }),
-        ),
-        (
-            "sample_hemicube_rejection in the whole cube",
-            warps(Warps { hemicube: mutants::hemicube_whole_cube, ..REFERENCE }),
-        ),
-        (
-            "sample_hemicube_rejection not scaled to length 1",
-            warps(Warps { hemicube: mutants::hemicube_unscaled, ..REFERENCE }),
-        ),
-        (
-            "sample_hemicube_rejection accepting the centre",
-            warps(Warps { hemicube: mutants::hemicube_accepting_the_centre, ..REFERENCE }),
-        ),
-        (
-            "uniform_hemisphere_pdf as 1/(4π)",
-            warps(Warps { uniform_pdf: mutants::uniform_pdf_of_the_sphere, ..REFERENCE }),
-        ),
-        ("uniform_hemisphere_pdf as 1/π", warps(Warps { uniform_pdf: mutants::uniform_pdf_one_over_pi, ..REFERENCE })),
-    ]);
+    assert_all_caught(
+        "the mutants of the uniform sampler",
+        vec![
+            (
+                "sample_hemicube_rejection without rejection",
+                warps(Warps { hemicube: mutants::hemicube_without_rejection, ..REFERENCE }),
+            ),
+            (
+                "sample_hemicube_rejection in the whole cube",
+                warps(Warps { hemicube: mutants::hemicube_whole_cube, ..REFERENCE }),
+            ),
+            (
+                "sample_hemicube_rejection not scaled to length 1",
+                warps(Warps { hemicube: mutants::hemicube_unscaled, ..REFERENCE }),
+            ),
+            (
+                "sample_hemicube_rejection accepting the centre",
+                warps(Warps { hemicube: mutants::hemicube_accepting_the_centre, ..REFERENCE }),
+            ),
+            (
+                "uniform_hemisphere_pdf as 1/(4π)",
+                warps(Warps { uniform_pdf: mutants::uniform_pdf_of_the_sphere, ..REFERENCE }),
+            ),
+            (
+                "uniform_hemisphere_pdf as 1/π",
+                warps(Warps { uniform_pdf: mutants::uniform_pdf_one_over_pi, ..REFERENCE }),
+            ),
+        ],
+    );
 }
 
 #[test]
 fn every_mutant_of_the_cosine_sampler_is_caught() {
     // A student's sample_cosine_hemisphere calls their disc sampler and projection: a mistake in
     // either is planted in the cosine sampler too, as it would be in the student's code.
-    assert_all_caught(vec![
-        (
-            "sample_disc_rejection without rejection",
-            warps(Warps {
-                disc: mutants::disc_without_rejection,
-                cosine: mutants::cosine_from_the_square,
-                ..REFERENCE
-            }),
-        ),
-        (
-            "sample_disc_rejection in [0, 1)² (a quarter disc)",
-            warps(Warps {
-                disc: mutants::disc_in_the_unit_square,
-                cosine: mutants::cosine_from_the_quarter_disc,
-                ..REFERENCE
-            }),
-        ),
-        (
-            "sample_disc_rejection keeping the circle (u² + v² <= 1)",
-            warps(Warps {
-                disc: mutants::disc_keeping_the_circle,
-                cosine: mutants::cosine_keeping_the_circle,
-                ..REFERENCE
-            }),
-        ),
-        (
-            "project_to_hemisphere without the square root (normalised)",
-            warps(Warps {
-                project: mutants::project_without_sqrt_normalised,
-                cosine: mutants::cosine_without_sqrt_normalised,
-                ..REFERENCE
-            }),
-        ),
-        (
-            "project_to_hemisphere without the square root",
-            warps(Warps { project: mutants::project_without_sqrt, cosine: mutants::cosine_without_sqrt, ..REFERENCE }),
-        ),
-        (
-            "project_to_hemisphere without the clamp",
-            warps(Warps {
-                project: mutants::project_without_clamp,
-                cosine: mutants::cosine_without_clamp,
-                ..REFERENCE
-            }),
-        ),
-        (
-            "sample_cosine_hemisphere with z of the wrong sign",
-            warps(Warps { cosine: mutants::cosine_below, ..REFERENCE }),
-        ),
-        (
-            "sample_cosine_hemisphere returning uniform directions",
-            warps(Warps { cosine: mutants::cosine_as_uniform, ..REFERENCE }),
-        ),
-        (
-            "cosine_hemisphere_pdf without 1/π",
-            warps(Warps { cosine_pdf: mutants::cosine_pdf_without_inv_pi, ..REFERENCE }),
-        ),
-        (
-            "cosine_hemisphere_pdf as cos θ/(2π)",
-            warps(Warps { cosine_pdf: mutants::cosine_pdf_over_two_pi, ..REFERENCE }),
-        ),
-        (
-            "cosine_hemisphere_pdf negative below the horizon",
-            warps(Warps { cosine_pdf: mutants::cosine_pdf_everywhere, ..REFERENCE }),
-        ),
-    ]);
+    assert_all_caught(
+        "the mutants of the cosine sampler",
+        vec![
+            (
+                "sample_disc_rejection without rejection",
+                warps(Warps {
+                    disc: mutants::disc_without_rejection,
+                    cosine: mutants::cosine_from_the_square,
+                    ..REFERENCE
+                }),
+            ),
+            (
+                "sample_disc_rejection in [0, 1)² (a quarter disc)",
+                warps(Warps {
+                    disc: mutants::disc_in_the_unit_square,
+                    cosine: mutants::cosine_from_the_quarter_disc,
+                    ..REFERENCE
+                }),
+            ),
+            (
+                "sample_disc_rejection keeping the circle (u² + v² <= 1)",
+                warps(Warps {
+                    disc: mutants::disc_keeping_the_circle,
+                    cosine: mutants::cosine_keeping_the_circle,
+                    ..REFERENCE
+                }),
+            ),
+            (
+                "project_to_hemisphere without the square root (normalised)",
+                warps(Warps {
+                    project: mutants::project_without_sqrt_normalised,
+                    cosine: mutants::cosine_without_sqrt_normalised,
+                    ..REFERENCE
+                }),
+            ),
+            (
+                "project_to_hemisphere without the square root",
+                warps(Warps {
+                    project: mutants::project_without_sqrt,
+                    cosine: mutants::cosine_without_sqrt,
+                    ..REFERENCE
+                }),
+            ),
+            (
+                "project_to_hemisphere without the clamp",
+                warps(Warps {
+                    project: mutants::project_without_clamp,
+                    cosine: mutants::cosine_without_clamp,
+                    ..REFERENCE
+                }),
+            ),
+            (
+                "sample_cosine_hemisphere with z of the wrong sign",
+                warps(Warps { cosine: mutants::cosine_below, ..REFERENCE }),
+            ),
+            (
+                "sample_cosine_hemisphere returning uniform directions",
+                warps(Warps { cosine: mutants::cosine_as_uniform, ..REFERENCE }),
+            ),
+            (
+                "cosine_hemisphere_pdf without 1/π",
+                warps(Warps { cosine_pdf: mutants::cosine_pdf_without_inv_pi, ..REFERENCE }),
+            ),
+            (
+                "cosine_hemisphere_pdf as cos θ/(2π)",
+                warps(Warps { cosine_pdf: mutants::cosine_pdf_over_two_pi, ..REFERENCE }),
+            ),
+            (
+                "cosine_hemisphere_pdf negative below the horizon",
+                warps(Warps { cosine_pdf: mutants::cosine_pdf_everywhere, ..REFERENCE }),
+            ),
+        ],
+    );
 }
 
 #[test]
 fn every_mutant_of_ambient_visibility_is_caught() {
     let ao = |mistake| Step04 { ao: mistake, ..SOLUTION };
-    assert_all_caught(vec![
-        ("ambient_visibility scoring cos θ without the pdf", ao(AoMistake::CosineOnly)),
-        ("ambient_visibility without the 1/π", ao(AoMistake::WithoutInvPi)),
-        ("ambient_visibility with Lambert's cosine twice", ao(AoMistake::CosineTwice)),
-        ("ambient_visibility not divided by the number of rays", ao(AoMistake::NotAveraged)),
-        ("ambient_visibility with directions left in the local frame", ao(AoMistake::LocalDirection)),
-        ("ambient_visibility without the occlusion distance", ao(AoMistake::Unlimited)),
-    ]);
+    assert_all_caught(
+        "the mutants of ambient_visibility",
+        vec![
+            ("ambient_visibility scoring cos θ without the pdf", ao(AoMistake::CosineOnly)),
+            ("ambient_visibility without the 1/π", ao(AoMistake::WithoutInvPi)),
+            ("ambient_visibility with Lambert's cosine twice", ao(AoMistake::CosineTwice)),
+            ("ambient_visibility not divided by the number of rays", ao(AoMistake::NotAveraged)),
+            ("ambient_visibility with directions left in the local frame", ao(AoMistake::LocalDirection)),
+            ("ambient_visibility without the occlusion distance", ao(AoMistake::Unlimited)),
+        ],
+    );
 }
 
 #[test]
