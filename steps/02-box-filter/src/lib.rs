@@ -1,48 +1,79 @@
-//! # Step 02: filtering many samples into a pixel
+//! Step 02: many samples a pixel, and the filters that combine them (slides 9-11).
 //!
-//! **Goal.** One random sample a pixel (step 01) is right on average but noisy. Take `N`
-//! samples a pixel (`--num-samples`, memory word 17) and combine them.
+//! # The goal
 //!
-//! **Box filter** (slides 10-11): every sample of the pixel counts the same. Add up each
-//! sample's colour, then divide by `N`:
+//! One random sample a pixel (step 01) is right on average but noisy. This step takes `N`
+//! samples a pixel (`--num-samples`, memory word 17) and combines them into the pixel's value:
+//! with the box filter, all alike (slides 10-11); with the tent and Gaussian filters, weighted by
+//! their distance from the pixel's centre, samples of the neighbouring pixels included (slide 9).
 //!
-//! ```text
-//! for each pixel (i, j)
-//!     result = 0
-//!     for each of N samples:  ray = camera.make_ray(random point in the pixel);  result += shade(ray)
-//!     result /= N
-//!     image.set(i, j, result)
-//! ```
+//! # The estimator: the box filter (slides 10-11)
 //!
-//! The mean of `N` independent samples has `1/N` of one sample's variance: the noise falls
-//! as `1/sqrt(N)`. A bright light makes `result` exceed 1 before the division, and the mean
-//! can too; the PNG clamps to 0..1 for display, the EXR keeps the mean as it is.
-//!
-//! **Triangle and Gaussian filters** (slide 9, extra credit). A wider filter lets a sample
-//! count toward neighbouring pixels too, with a weight `w(dx, dy)` that falls off with its
-//! distance from each pixel's centre (in pixels). Each sample is *splatted*: added, weighted,
-//! into every pixel its filter footprint covers, and each pixel is divided by the sum of the
-//! weights it received:
+//! The pixel's value is the mean radiance over its footprint `P`, `I = (1/|P|) ∫_P L`. Step 01
+//! draws points `X_1 ... X_N` independently with the uniform density `1/|P|` on the footprint;
+//! each `L(X_k)` has expectation `I`, and so does their mean:
 //!
 //! ```text
-//! pixel = Σ w(s - centre) · L(s)  /  Σ w(s - centre)      over the samples s near the pixel
+//! I ≈ (1/N) Σ_k L(X_k)
 //! ```
 //!
-//! The tent is `(1 - |dx|/r)(1 - |dy|/r)`; the Gaussian is `exp(-d²/2σ²)` minus its value at
-//! the radius, so it reaches zero there. On TRaX a thread must not add into another thread's
-//! pixel (there is no atomic float add), so the splat runs as two passes over the image
-//! ([`SplatFilter`]): pass 0 stores every pixel's samples (position and colour) in the heap,
-//! pass 1 has each pixel collect the samples whose footprint covers it. The result is the
-//! splat, computed without races, the same at any thread count.
+//! Every sample counts the same, which is what *box filter* means. The mean of `N` independent
+//! samples has `1/N` of one sample's variance: the noise falls as `1/√N`. The sum of the
+//! samples' colours often exceeds 1 before it is divided by `N`, and a bright light makes even
+//! the mean exceed 1: the PNG clamps to `0..1` for display (slide 10), the EXR keeps the mean as
+//! it is.
+//!
+//! With jittered samples (step 01's extra credit), `k = ⌊√N⌋` and the `k²` samples, one a
+//! stratum, are averaged the same way: `(1/k²) Σ_s L(X_s)`, still with expectation `I`, and with
+//! less variance than `k²` independent samples.
+//!
+//! # Wider filters: tent and Gaussian (slide 9, extra credit)
+//!
+//! A filter is a weight `w(dx, dy)` of a sample's offset from a pixel's centre, in pixels. A
+//! wider filter than the box lets a sample count toward the neighbouring pixels too, with a
+//! weight that falls off with its distance from each pixel's centre. Each sample is *splatted*
+//! into every pixel its filter footprint covers, and each pixel divides what it received by the
+//! sum of the weights:
+//!
+//! ```text
+//! pixel = Σ_s w(X_s - centre) · L(X_s)  /  Σ_s w(X_s - centre)      over the samples s near the pixel
+//! ```
+//!
+//! The filters here are separable, `w(dx, dy) = f(dx) f(dy)`, vanish at and beyond a radius
+//! `r`, and integrate to 1 over the plane:
+//!
+//! - the box: `f = 1` on `[-1/2, 1/2)`, half-open as the pixel is, so that every sample counts
+//!   in its own pixel only and the splat gives the plain box filter's image;
+//! - the tent: `f(x) = (1 - |x|/r) / r` for `|x| < r`;
+//! - the Gaussian: `f(x) = (exp(-x²/2σ²) - exp(-r²/2σ²)) / c` for `|x| < r`: the bell minus its
+//!   value at the radius, so that it reaches zero there, and `c` its integral over `(-r, r)`
+//!   ([`gaussian_norm`]).
+//!
+//! On TRaX a thread must not add into another thread's pixel (there is no atomic float add),
+//! so the splat runs as two passes over the image ([`SplatFilter`]): pass 0 stores every pixel's
+//! samples (offset and colour) in the heap, pass 1 has each pixel gather the samples whose
+//! footprint covers it. That is the splat, computed without races, the same at any thread count.
+//!
+//! # Your part
+//!
+//! Write the bodies of [`box_filter`] (slides 10-11), and for extra credit
+//! [`box_filter_jittered`] and [`Filter::weight`] (slide 9). The library builds the kernels from
+//! them ([`kernel`], [`kernel_jittered`], [`TENT`], [`GAUSSIAN`]). The tests are named after
+//! what they check: `tests/box_filter.rs` that the box filter averages `num_samples` samples of
+//! the pixel and converges to a half-covered pixel's known value, `tests/box_filter_jittered.rs`
+//! that the jittered one averages one sample a stratum and is less noisy, and
+//! `tests/filter_weight.rs` that the weights have the shapes above, integrate to one, keep every
+//! sample of the box in its own pixel and spill an edge into the next pixel as they should.
 
 use glam::Vec3;
-use step01_pixel_sampling::{random_sample, shade};
+use step01_pixel_sampling::{pixel_centre, random_sample, shade};
 use trax_sim::layout::{Settings, header};
 use trax_sim::prelude::*;
 use trax_sim::runner::Kernel;
 
-/// The box filter: the mean of `ctx.num_samples()` random samples of pixel `px`, each the
-/// colour `shade` gives its camera ray. (Slide 11.)
+/// The box filter (slides 10-11): the mean of `ctx.num_samples()` uniform random samples of
+/// pixel `px` (step 01's [`random_sample`]), each the colour `shade` gives the camera ray
+/// through it.
 pub fn box_filter(ctx: &mut ThreadContext, px: Pixel, mut shade: impl FnMut(&mut ThreadContext, &Ray) -> Vec3) -> Vec3 {
     // BEGIN SOLUTION
     let n = ctx.num_samples();
@@ -56,13 +87,16 @@ pub fn box_filter(ctx: &mut ThreadContext, px: Pixel, mut shade: impl FnMut(&mut
     // END SOLUTION
 }
 
-/// The box filter over jittered samples: `k x k` strata, `k = floor(sqrt(num_samples))`, one
-/// sample in each (so `k²` samples; 15 samples use 9). Same mean as [`box_filter`], less noise.
+/// The box filter over jittered samples (extra credit): `k = ⌊√num_samples⌋`, and the mean of
+/// the `k²` samples of step 01's [`step01_pixel_sampling::jittered_sample`], one in each of the
+/// `k x k` strata, each the colour `shade` gives the camera ray through it. (15 samples a pixel
+/// use 9.)
 pub fn box_filter_jittered(
     ctx: &mut ThreadContext,
     px: Pixel,
     mut shade: impl FnMut(&mut ThreadContext, &Ray) -> Vec3,
 ) -> Vec3 {
+    // BEGIN SOLUTION
     let k = (ctx.num_samples().max(1) as f32).sqrt().floor() as u32;
     let mut result = Vec3::ZERO;
     for index in 0..k * k {
@@ -71,12 +105,55 @@ pub fn box_filter_jittered(
         result += shade(ctx, &ray);
     }
     result / (k * k) as f32
+    // END SOLUTION
 }
 
 /// Step 01's shading of a camera ray: trace it, then direct light, ambient and emission.
 pub fn shade_direct(ctx: &mut ThreadContext, ray: &Ray) -> Vec3 {
     let hit = ctx.bvh().intersect(ray);
     shade(ctx, ray, hit)
+}
+
+/// A box filter as a plain function pointer: the pixel, and the shading of a camera ray.
+pub type BoxFilterFn = fn(&mut ThreadContext, Pixel, &mut dyn FnMut(&mut ThreadContext, &Ray) -> Vec3) -> Vec3;
+
+/// The functions this step asks for, held together so that the library's kernels can run with
+/// any implementation of them: [`FILTERING`] holds this crate's, and a test can hand in others.
+#[derive(Clone, Copy, Debug)]
+pub struct Filtering {
+    /// See [`box_filter`].
+    pub box_filter: BoxFilterFn,
+    /// See [`box_filter_jittered`].
+    pub box_filter_jittered: BoxFilterFn,
+    /// See [`Filter::weight`].
+    pub weight: fn(&Filter, f32, f32) -> f32,
+}
+
+/// This crate's [`box_filter`], [`box_filter_jittered`] and [`Filter::weight`].
+pub const FILTERING: Filtering = Filtering {
+    box_filter: |ctx, px, shade| box_filter(ctx, px, shade),
+    box_filter_jittered: |ctx, px, shade| box_filter_jittered(ctx, px, shade),
+    weight: Filter::weight,
+};
+
+impl Filtering {
+    /// Step 02's kernel with this box filter: pixel `px` is [`Filtering::box_filter`] of
+    /// [`shade_direct`].
+    pub fn shade_box(&self, ctx: &mut ThreadContext, px: Pixel) {
+        let color = (self.box_filter)(ctx, px, &mut shade_direct);
+        ctx.image().set(px.i, px.j, color);
+    }
+
+    /// Step 02's kernel with this jittered box filter.
+    pub fn shade_jittered(&self, ctx: &mut ThreadContext, px: Pixel) {
+        let color = (self.box_filter_jittered)(ctx, px, &mut shade_direct);
+        ctx.image().set(px.i, px.j, color);
+    }
+
+    /// The splatting kernel of `filter`, with this weight function.
+    pub fn splat(&self, filter: Filter) -> SplatFilter {
+        SplatFilter { filter, weight: self.weight }
+    }
 }
 
 /// Step 02's kernel: `--num-samples` random samples a pixel, box filtered.
@@ -91,19 +168,21 @@ pub fn kernel_jittered(ctx: &mut ThreadContext, px: Pixel) {
     ctx.image().set(px.i, px.j, color);
 }
 
-/// A pixel reconstruction filter: weights as a function of the offset (in pixels) from a
-/// pixel's centre, zero at and beyond `radius` in x or y, integrating to 1.
+/// A pixel reconstruction filter: a weight of the offset `(dx, dy)`, in pixels, from a pixel's
+/// centre, separable, zero at and beyond its radius in x or y, integrating to 1 over the plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Filter {
-    /// 1 inside the pixel (radius 0.5).
+    /// 1 on the pixel's own footprint, the half-open square `[-1/2, 1/2)²`; 0 elsewhere.
     Box,
-    /// `(1 - |dx|/r)(1 - |dy|/r) / r²`.
+    /// `f(dx) f(dy)` with `f(x) = (1 - |x|/r) / r` for `|x| < r`.
     Tent { radius: f32 },
-    /// `g(dx) g(dy)`, `g(x) = (exp(-x²/2σ²) - exp(-r²/2σ²)) / norm`.
+    /// `g(dx) g(dy)` with `g(x) = (exp(-x²/2σ²) - exp(-r²/2σ²)) / c` for `|x| < r`, `c` making
+    /// `g` integrate to 1 ([`gaussian_norm`]).
     Gaussian { radius: f32, sigma: f32 },
 }
 
 impl Filter {
+    /// How far from a pixel's centre the filter reaches, in pixels.
     pub fn radius(&self) -> f32 {
         match *self {
             Filter::Box => 0.5,
@@ -111,15 +190,21 @@ impl Filter {
         }
     }
 
-    /// The filter's weight for a sample `(dx, dy)` pixels from a pixel's centre.
+    /// The filter's weight for a sample `(dx, dy)` pixels from a pixel's centre (slide 9): the
+    /// functions in [`Filter`]'s variants. Zero at and beyond the radius, except for the box,
+    /// whose square is half-open: weight 1 at `dx = -1/2`, 0 at `dx = +1/2` (and the same in y).
     pub fn weight(&self, dx: f32, dy: f32) -> f32 {
         // BEGIN SOLUTION
+        if let Filter::Box = *self {
+            let inside = |d: f32| (-0.5..0.5).contains(&d);
+            return if inside(dx) && inside(dy) { 1.0 } else { 0.0 };
+        }
         let r = self.radius();
         if dx.abs() >= r || dy.abs() >= r {
             return 0.0;
         }
         match *self {
-            Filter::Box => 1.0,
+            Filter::Box => unreachable!("the box returned above"),
             Filter::Tent { radius } => (1.0 - dx.abs() / radius) * (1.0 - dy.abs() / radius) / (radius * radius),
             Filter::Gaussian { radius, sigma } => {
                 let g =
@@ -142,19 +227,51 @@ pub fn gaussian_norm(radius: f32, sigma: f32) -> f32 {
 /// pixels) and its colour (3).
 pub const SAMPLE_WORDS: i32 = 5;
 
-/// The splatting filter kernel: two passes, the samples kept in the heap in between.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The offset, in pixels, of the image-plane point `(x, y)` of a sample of pixel `px` from the
+/// pixel's centre: what the splat's first pass stores. A sample of the pixel lies in its
+/// half-open footprint, so the offset is in `[-1/2, 1/2)`; rounding can push it just outside,
+/// so it is clamped to `[-1/2, 1/2 - 2^-24]`. The top is the largest offset `s` for which
+/// `s - 1`, the offset from the centre of the pixel to the right, still rounds to less than
+/// `-1/2` in f32: so the box filter's half-open square takes every sample into its own pixel
+/// and no other ([`offset_to`]).
+pub fn offset_in_pixels(x: f32, y: f32, px: Pixel, width: u32, height: u32) -> (f32, f32) {
+    const TOP: f32 = 0.5 - 1.0 / 16_777_216.0;
+    let (cx, cy) = pixel_centre(px.i, px.j, width, height);
+    // image-plane offset to pixel units: a pixel is 2/W wide
+    let dx = (x - cx) * width as f32 / 2.0;
+    let dy = (y - cy) * height as f32 / 2.0;
+    (dx.clamp(-0.5, TOP), dy.clamp(-0.5, TOP))
+}
+
+/// The offset, in pixels, of a sample from the centre of pixel `to` (a column or a row), given
+/// its stored offset from the centre of its own pixel `from`: what the splat's second pass hands
+/// the weight function.
+pub fn offset_to(stored: f32, from: u32, to: u32) -> f32 {
+    (from as i32 - to as i32) as f32 + stored
+}
+
+/// The splatting filter kernel: two passes, the samples kept in the heap in between. `weight`
+/// is the filter's weight function ([`Filter::weight`]; [`Filtering::splat`] takes another).
+#[derive(Clone, Copy, Debug)]
 pub struct SplatFilter {
     pub filter: Filter,
+    pub weight: fn(&Filter, f32, f32) -> f32,
+}
+
+impl SplatFilter {
+    /// The splatting kernel of `filter`, with [`Filter::weight`].
+    pub const fn new(filter: Filter) -> SplatFilter {
+        SplatFilter { filter, weight: Filter::weight }
+    }
 }
 
 /// Tent filter of radius 1 pixel.
-pub static TENT: SplatFilter = SplatFilter { filter: Filter::Tent { radius: 1.0 } };
+pub static TENT: SplatFilter = SplatFilter::new(Filter::Tent { radius: 1.0 });
 /// Gaussian of radius 1.5 pixels and σ = 0.5.
-pub static GAUSSIAN: SplatFilter = SplatFilter { filter: Filter::Gaussian { radius: 1.5, sigma: 0.5 } };
+pub static GAUSSIAN: SplatFilter = SplatFilter::new(Filter::Gaussian { radius: 1.5, sigma: 0.5 });
 /// The box filter run through the splatting machinery (each sample reaches its own pixel
 /// only): the same image as [`kernel`].
-pub static BOX_SPLAT: SplatFilter = SplatFilter { filter: Filter::Box };
+pub static BOX_SPLAT: SplatFilter = SplatFilter::new(Filter::Box);
 
 impl SplatFilter {
     /// Pass 0: trace pixel `px`'s samples and store them.
@@ -162,23 +279,22 @@ impl SplatFilter {
         let heap = ctx.loadi(0, header::END_MEMORY) + 2;
         let (w, h) = (ctx.width(), ctx.height());
         let n = ctx.num_samples();
-        let (cx, cy) = step01_pixel_sampling::pixel_centre(px.i, px.j, w as u32, h as u32);
         let base = heap + SAMPLE_WORDS * n * (px.i as i32 * w + px.j as i32);
         for s in 0..n {
             let (x, y) = random_sample(ctx, px);
             let ray = ctx.camera().make_ray(x, y);
             let color = shade_direct(ctx, &ray);
-            // image-plane offset to pixel units: a pixel is 2/W wide
+            let (dx, dy) = offset_in_pixels(x, y, px, w as u32, h as u32);
             let at = base + SAMPLE_WORDS * s;
-            ctx.storef((x - cx) * w as f32 / 2.0, at, 0);
-            ctx.storef((y - cy) * h as f32 / 2.0, at, 1);
+            ctx.storef(dx, at, 0);
+            ctx.storef(dy, at, 1);
             ctx.storef(color.x, at, 2);
             ctx.storef(color.y, at, 3);
             ctx.storef(color.z, at, 4);
         }
     }
 
-    /// Pass 1: pixel `px` collects every stored sample its filter footprint covers.
+    /// Pass 1: pixel `px` gathers every stored sample its filter footprint covers.
     fn gather(&self, ctx: &mut ThreadContext, px: Pixel) {
         let heap = ctx.loadi(0, header::END_MEMORY) + 2;
         let (w, h) = (ctx.width(), ctx.height());
@@ -190,9 +306,9 @@ impl SplatFilter {
                 let base = heap + SAMPLE_WORDS * n * (qi * w + qj);
                 for s in 0..n {
                     let at = base + SAMPLE_WORDS * s;
-                    let dx = (qj - px.j as i32) as f32 + ctx.loadf(at, 0);
-                    let dy = (qi - px.i as i32) as f32 + ctx.loadf(at, 1);
-                    let wt = self.filter.weight(dx, dy);
+                    let dx = offset_to(ctx.loadf(at, 0), qj as u32, px.j);
+                    let dy = offset_to(ctx.loadf(at, 1), qi as u32, px.i);
+                    let wt = (self.weight)(&self.filter, dx, dy);
                     if wt > 0.0 {
                         sum += wt * ctx.load_vec3(at, 2);
                         weights += wt;
