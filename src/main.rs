@@ -57,6 +57,7 @@ fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<()> {
     match command {
+        Command::Render(args) if args.write_mem_file => print!("{}", render::write_mem_file(&args)?),
         Command::Render(args) => {
             let _ = ctrlc::set_handler(|| {
                 if INTERRUPTED.swap(true, Ordering::SeqCst) {

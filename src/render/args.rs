@@ -15,7 +15,7 @@ use crate::tonemap_cmd::ToneMapFlags;
 /// Flags of `trax render` (simtrax's names where simtrax has the flag).
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
-    /// OBJ model to render [default: the Cornell box in scenes/cornell/]
+    /// OBJ model to render [default: the Cornell box of scenes/cornell/, built into trax]
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// TRaX view file (15 numbers: eye, gaze direction, up, aperture, left, right, bottom, top,
@@ -115,6 +115,15 @@ pub struct RenderArgs {
     /// Time without L2 caches: L1 misses go to DRAM. Implies --timing
     #[arg(long = "l2-off")]
     pub l2_off: bool,
+    /// Write the memory image and exit without rendering, as simtrax's --write-mem-file does:
+    /// the scene laid out with these settings, mem[0 .. END) as little-endian 4-byte words, in
+    /// --mem-file
+    #[arg(long)]
+    pub write_mem_file: bool,
+    /// The file --write-mem-file writes [default: memory.mem]. trax writes memory images but
+    /// does not load them (simtrax's --load-mem-file)
+    #[arg(long, value_name = "FILE", requires = "write_mem_file")]
+    pub mem_file: Option<PathBuf>,
     #[command(flatten)]
     pub path: kernels::PathOptions,
     #[command(flatten)]

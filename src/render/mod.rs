@@ -14,6 +14,7 @@
 //! whose kind gives the exit status.
 
 mod args;
+mod mem_file;
 mod outputs;
 mod passes;
 mod plan;
@@ -30,6 +31,7 @@ use trax_sim::timing::config::MachineConfig;
 use trax_sim::timing::report::TimingReport;
 
 pub use args::{DEFAULT_PASS_SAMPLES, RenderArgs};
+pub use mem_file::write_mem_file;
 pub use plan::with_heap;
 pub use summary::summary;
 

@@ -140,7 +140,7 @@ impl<'a> Plan<'a> {
 
 /// A scene the machine cannot hold: the model's fault if it is empty or too deep, the
 /// settings' if the image is too large.
-fn layout_error(e: LayoutError, model: &Path) -> Error {
+pub(super) fn layout_error(e: LayoutError, model: &Path) -> Error {
     match e {
         LayoutError::EmptyScene | LayoutError::TooDeep { .. } => Error::input(format!("{}: {e}", model.display())),
         LayoutError::Setting { .. } => Error::usage(e.to_string()),
