@@ -3,7 +3,8 @@
 //! It lays a scene out in word-addressed global memory exactly as the TRaX loader does
 //! ([`layout`]), gives kernels TRaX's intrinsics and typed views built on them
 //! ([`context`]), runs a kernel over every pixel on all host cores, deterministically
-//! ([`runner`]), counts what the run did ([`stats`]) and writes the image ([`output`]). A timed
+//! ([`runner`]), counts what the run did ([`stats`]) and writes the image ([`output`]) and, as
+//! simtrax's `--write-mem-file` does, the memory image ([`memfile`]). A timed
 //! run ([`runner::run_timed`]) also replays every pixel's accesses and operations on a
 //! first-order model of the chip's threads, units and caches ([`timing`]), for simtrax's report.
 //! It knows nothing about any lesson: the course's steps are kernels built on it.

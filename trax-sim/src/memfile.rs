@@ -7,7 +7,7 @@
 //! the header, the framebuffer, the z-buffer and every scene record. The queue words and the
 //! heap after END are not part of it.
 //!
-//! [`image_words`] gives those words of a loaded [`Machine`], [`write`] puts them in a file
+//! [`image_words`] gives those words of a loaded [`Machine`], [`write()`] puts them in a file
 //! (whole or not at all: a temporary file beside the target, then a rename), and [`read`] reads
 //! such a file back into words, checking that it is one (a whole number of words, at least the
 //! header, and as many words as its word 14 says), for comparing one image with another.
@@ -41,7 +41,7 @@ pub fn write(machine: &Machine, path: &Path) -> Result<(), FileError> {
         .map_err(|e| FileError::new(path, None, format!("cannot write the memory image: {e}")))
 }
 
-/// Reads a memory image written by [`write`] or by simtrax's `--write-mem-file`: its words,
+/// Reads a memory image written by [`write()`] or by simtrax's `--write-mem-file`: its words,
 /// `mem[0 .. END)`. A file that is not a whole number of words, is shorter than the header, or
 /// whose word 14 (END) does not give its length is an error naming the file.
 pub fn read(path: &Path) -> Result<Vec<u32>, FileError> {
