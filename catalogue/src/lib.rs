@@ -12,6 +12,7 @@
 
 pub mod step03;
 pub mod step04;
+pub mod step06;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 

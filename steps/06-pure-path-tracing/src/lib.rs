@@ -35,8 +35,8 @@
 //!
 //! - **Lambertian** (`f = kd / π`), with step 04's cosine-weighted direction
 //!   (`pdf = cos θ / π`): the cosine and the π cancel, the weight is `kd`.
-//! - **Perfect mirror**: the only direction is the reflection of the incoming one; the weight is
-//!   the mirror's colour `ks`.
+//! - **Perfect mirror**: the only direction is `wo` mirrored about the normal (the law of
+//!   reflection, [`reflect`]); the weight is the mirror's colour `ks`.
 //! - **Smooth dielectric** (glass): the light is either reflected or refracted. Fresnel's
 //!   equations give the reflected share `F` ([`fresnel_dielectric`]); choosing reflection with
 //!   probability `F` and refraction with `1 - F` makes the weight exactly 1 either way: the
@@ -91,11 +91,18 @@
 //! # Your part
 //!
 //! Write the bodies of [`reflect`], [`refract`], [`fresnel_dielectric`], [`scatter`] and
-//! [`radiance`]. The tests check the directions and Fresnel's equations against known values,
-//! fill a closed box with glowing grey walls whose radiance is a geometric series, and compare
-//! this step's Cornell box with step 05's, block by block.
+//! [`radiance`]. Directions follow the field's convention: `wo` points away from the surface,
+//! back along the path (`wo = -ray.dir`), and the new direction `wi` away from it too. Each
+//! function has a test file of its name (`cargo test -p step06-pure-path-tracing --test
+//! refract`): the directions against Snell's law and the law of reflection, Fresnel's
+//! equations against known values, `scatter`'s choices by their statistics, and `radiance` in a
+//! closed box of glowing walls (whose radiance is a geometric series), on an emitter seen from
+//! behind, against step 05's Cornell box block by block, and under a glass sphere that must
+//! focus light. [`Surface::of`], [`PathCounters`] and the kernel are provided, and so is tone
+//! mapping (the `trax-tonemap` crate, with its own tests).
 
-pub mod tonemap;
+/// Tone mapping (slides 40-41): the `trax-tonemap` crate, provided with this step.
+pub use trax_tonemap as tonemap;
 
 use glam::Vec3;
 use step01_pixel_sampling::{facing_normal, offset_point};
@@ -108,47 +115,58 @@ use trax_sim::stats::KERNEL_COUNTERS;
 
 // ---- Directions --------------------------------------------------------------------------------
 
-/// The mirror reflection of the direction `d` (travelling toward the surface) about the unit
-/// normal `n` (either side): `d - 2 (d · n) n`. Same length as `d`.
-pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
+/// The direction `wi` in which a perfect mirror with unit normal `n` sends the path that
+/// arrived from `wo` (a unit direction pointing away from the surface, back along the path:
+/// `wo = -ray.dir`, as in pbrt). The law of reflection: `wi` lies in the plane of `wo` and `n`,
+/// on the same side of the surface as `wo` but on the other side of the normal, at the same
+/// angle to the normal (`θ_r = θ_i`). A unit vector; which side `n` faces does not matter.
+pub fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
     // BEGIN SOLUTION
-    d - 2.0 * d.dot(n) * n
+    -wo + 2.0 * wo.dot(n) * n
     // END SOLUTION
 }
 
-/// The direction the unit direction `d` takes after crossing a smooth boundary (Snell's law
-/// `η_i sin θ_i = η_t sin θ_t`), with the unit normal `n` facing the side `d` comes from
-/// (`d · n < 0`) and `eta = η_i / η_t`, the index of the side `d` comes from over the index of
-/// the other side. With `cos θ_i = -d · n` and `sin² θ_t = eta² (1 - cos² θ_i)`:
+/// The direction `wt` in which the path that arrived from `wo` (a unit direction pointing away
+/// from the surface, `wo · n > 0`) crosses a smooth boundary with unit normal `n`, where
+/// `eta = η_i / η_t` is the index of refraction of `wo`'s side over that of the other side.
+///
+/// Snell's law: `wt` lies in the plane of `wo` and `n`, on the other side of the surface, on
+/// the far side of the normal from `wo` (its component in the surface's plane points the other
+/// way), and its angle `θ_t` to `-n` satisfies
 ///
 /// ```text
-/// t = eta · d + (eta · cos θ_i - cos θ_t) · n,     cos θ_t = √(1 - sin² θ_t)
+/// η_i sin θ_i = η_t sin θ_t          (θ_i the angle between wo and n)
 /// ```
 ///
-/// a unit vector. `None` when `sin² θ_t > 1`: total internal reflection, no light crosses.
-pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+/// A unit vector. `None` when no `θ_t` satisfies it, `sin θ_t > 1`: going from a denser medium
+/// into a thinner one beyond the critical angle (`sin θ_c = η_t / η_i`, 41.8° from glass into
+/// air), all the light is reflected (total internal reflection).
+pub fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
     // BEGIN SOLUTION
-    let cos_i = -d.dot(n);
+    let cos_i = wo.dot(n);
     let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
     if sin2_t > 1.0 {
         return None;
     }
     let cos_t = (1.0 - sin2_t).sqrt();
-    Some(eta * d + (eta * cos_i - cos_t) * n)
+    Some(-eta * wo + (eta * cos_i - cos_t) * n)
     // END SOLUTION
 }
 
 /// The share of unpolarised light a smooth boundary reflects (Fresnel's equations), for light
-/// arriving at `cos_i = cos θ_i` (in [0, 1]) from the side of index `eta_i` onto the side of
-/// index `eta_t`: the mean of the two polarisations,
+/// meeting it at the angle `θ_i` to the normal (`cos_i = cos θ_i`, in [0, 1]) on the side of
+/// index `eta_i`, the other side having index `eta_t`: the mean of the reflectances of the two
+/// polarisations,
 ///
 /// ```text
 /// r_s = (η_i cos θ_i - η_t cos θ_t) / (η_i cos θ_i + η_t cos θ_t)
 /// r_p = (η_t cos θ_i - η_i cos θ_t) / (η_t cos θ_i + η_i cos θ_t)      F = (r_s² + r_p²) / 2
 /// ```
 ///
-/// with `θ_t` from Snell's law; 1 under total internal reflection. At normal incidence on glass
-/// (1 → 1.5) it is `((1.5 - 1) / (1.5 + 1))² = 0.04`; at grazing incidence it tends to 1.
+/// with `θ_t` the angle of the refracted light (Snell's law, see [`refract`]); 1 under total
+/// internal reflection. At normal incidence on glass (1 → 1.5) it is
+/// `((1.5 - 1) / (1.5 + 1))² = 0.04`, from either side; at grazing incidence it tends to 1. The
+/// lesson asks for these equations themselves, not Schlick's approximation of them.
 pub fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
     // BEGIN SOLUTION
     let cos_i = cos_i.clamp(0.0, 1.0);
@@ -204,36 +222,39 @@ pub struct Bounce {
     pub transmitted: bool,
 }
 
-/// Draws the bounce of a path arriving in the unit direction `wo_dir` (travelling toward the
-/// surface) at a surface `surface` whose geometric unit normal is `normal` (its outside, for a
-/// dielectric, is the side `normal` points to):
+/// Draws the bounce of a path at a surface `surface` with geometric unit normal `normal` (for a
+/// dielectric, its outside is the side `normal` points to), the path having arrived from the
+/// unit direction `wo`: pointing away from the surface, back along the path (`wo = -ray.dir`).
 ///
-/// - Lambertian: a cosine-weighted direction around the normal turned toward the ray (steps 03
-///   and 04), weight `kd`;
-/// - mirror: [`reflect`], weight `ks`;
-/// - dielectric: reflection with probability `F` ([`fresnel_dielectric`], entering from air if
-///   the ray meets the outside, leaving into air if it meets the inside), else [`refract`];
-///   weight 1 either way. Total internal reflection reflects.
+/// - Lambertian: a cosine-weighted direction around the normal turned to `wo`'s side (steps 03
+///   and 04), weight `kd`.
+/// - Mirror: [`reflect`], weight `ks`.
+/// - Dielectric: the mirror direction ([`reflect`]) or the refracted one ([`refract`]), entering
+///   from air if `wo` is on the outside, leaving into air if it is on the inside. Fresnel's
+///   share `F` of the light is reflected ([`fresnel_dielectric`]), so the expected weight of
+///   the reflection must be `F` and that of the refraction `1 - F`: choose reflection with
+///   probability `F` and the weight is 1 either way (another probability `p` works with the
+///   weights `F / p` and `(1 - F) / (1 - p)`). Total internal reflection reflects.
 ///
 /// Draws its uniform numbers from `rng`: the hemisphere sampler's for a Lambertian surface, one
 /// for a dielectric, none for a mirror.
-pub fn scatter(surface: Surface, wo_dir: Vec3, normal: Vec3, rng: &mut impl Uniform) -> Bounce {
+pub fn scatter(surface: Surface, wo: Vec3, normal: Vec3, rng: &mut impl Uniform) -> Bounce {
     // BEGIN SOLUTION
-    let n = if normal.dot(wo_dir) > 0.0 { -normal } else { normal };
+    let n = if normal.dot(wo) < 0.0 { -normal } else { normal };
     match surface {
         Surface::Lambertian { kd } => {
             let wi = hemisphere_direction(&Onb::from_normal(n), sample_cosine_hemisphere(rng));
             Bounce { wi, weight: kd, transmitted: false }
         }
-        Surface::Mirror { ks } => Bounce { wi: reflect(wo_dir, n), weight: ks, transmitted: false },
+        Surface::Mirror { ks } => Bounce { wi: reflect(wo, n), weight: ks, transmitted: false },
         Surface::Dielectric { ior } => {
-            let entering = normal.dot(wo_dir) < 0.0;
+            let entering = normal.dot(wo) > 0.0;
             let (eta_i, eta_t) = if entering { (1.0, ior) } else { (ior, 1.0) };
-            let f = fresnel_dielectric(-wo_dir.dot(n), eta_i, eta_t);
+            let f = fresnel_dielectric(wo.dot(n), eta_i, eta_t);
             let u = rng.uniform();
-            match refract(wo_dir, n, eta_i / eta_t) {
+            match refract(wo, n, eta_i / eta_t) {
                 Some(t) if u >= f => Bounce { wi: t.normalize(), weight: Vec3::ONE, transmitted: true },
-                _ => Bounce { wi: reflect(wo_dir, n), weight: Vec3::ONE, transmitted: false },
+                _ => Bounce { wi: reflect(wo, n), weight: Vec3::ONE, transmitted: false },
             }
         }
     }
@@ -341,7 +362,7 @@ pub fn radiance(ctx: &mut ThreadContext, ray: &Ray, settings: &KajiyaSettings) -
         if segments + 1 > max_depth {
             break;
         }
-        let bounce = scatter(Surface::of(&material), ray.dir, hit.normal, ctx);
+        let bounce = scatter(Surface::of(&material), -ray.dir, hit.normal, ctx);
         attenuation *= bounce.weight;
         match termination(settings, attenuation, segments, ctx) {
             Termination::Continue { survival } => attenuation /= survival,

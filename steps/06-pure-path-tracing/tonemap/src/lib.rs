@@ -1,5 +1,10 @@
-//! Tone mapping: from the linear radiance a path tracer computes to values a display can show
+//! `trax-tonemap`: from the linear radiance a path tracer computes to values a display can show
 //! (slides 40-41).
+//!
+//! Library code that comes with step 06, not part of its exercise: step 06 re-exports it as
+//! `step06_pure_path_tracing::tonemap` (its path statistics weigh colours by [`luminance`]), and
+//! the `trax` command tone maps its PNGs with it. Its tests live in this crate, so that the tests
+//! of step 06 are those of the student's code alone.
 //!
 //! # Why an image needs it
 //!

@@ -3,7 +3,7 @@
 //! robust to the NaN and infinite radiance a renderer can produce.
 
 use glam::Vec3;
-use step06_pure_path_tracing::tonemap::{
+use trax_tonemap::{
     DEFAULT_KEY, LOG_DELTA, MIN_WHITE, ToneMap, ToneMapKind, auto_exposure, log_average_luminance, luminance, resolve,
     srgb_encode,
 };
