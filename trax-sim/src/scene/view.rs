@@ -1,7 +1,8 @@
 //! Readers for TRaX `.view` and `.light` files.
 //!
 //! Both are plain lists of whitespace-separated numbers that may span lines; `#` starts a
-//! comment that runs to the end of the line.
+//! comment that runs to the end of the line. simtrax's reader stops at a comment, so files meant
+//! for simtrax too (the shipped scenes) hold numbers only.
 
 use std::path::Path;
 
