@@ -412,3 +412,20 @@ fn every_alternative_passes_every_check() {
         assert_accepted(name, all_checks(s));
     }
 }
+
+/// `hemisphere_direction` is provided (step 03's `to_world`), so no student writes it; its check
+/// still has to be able to fail, on the mistake a later step could make with it: a direction
+/// left in the local frame, around +z whatever the normal.
+#[test]
+fn the_frame_check_catches_a_direction_left_in_the_local_frame() {
+    assert_caught(
+        "hemisphere_direction returning the local direction",
+        vec![check("hemisphere_direction_carries_directions_to_the_normal", || {
+            warps::hemisphere_direction_carries_directions_to_the_normal(
+                |_: &Onb, local: Vec3| local,
+                Onb::from_normal,
+                "hemisphere_direction",
+            )
+        })],
+    );
+}
