@@ -1,9 +1,9 @@
 //! Step 03's checks against the catalogue: every planted mistake fails at least one of them,
 //! every alternative construction passes them all.
 //!
-//! "Not blamed on an earlier step" is asserted against step 01's checks (step 02's do not take an
-//! implementation yet). It holds by construction, since those checks call only step 01's
-//! functions, which no mutant of this step changes; it is asserted so that it stays so.
+//! "Not blamed on an earlier step" is asserted against the checks of steps 01 and 02. It holds
+//! by construction, since those checks call only their own step's functions, which no mutant of
+//! this step changes; it is asserted so that it stays so.
 //!
 //! Run with `--nocapture` to see which checks catch each mutant.
 
@@ -11,6 +11,8 @@
 mod checks;
 #[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
 mod step01_checks;
+#[path = "../../steps/02-box-filter/tests/checks/mod.rs"]
+mod step02_checks;
 
 use glam::Vec3;
 use step03_orthonormal_basis::{Onb, show_tangent, smallest_axis};
@@ -58,6 +60,37 @@ fn all_checks(s: Step03) -> Checks {
         check("kernel_samples_repeat_the_centre_ray", move || {
             let kernel = move |ctx: &mut ThreadContext, px: Pixel| show_tangent(ctx, px, basis, |b| b.x);
             checks::kernel_samples_repeat_the_centre_ray(&kernel)
+        }),
+    ]
+}
+
+/// Step 02's checks on step 02's reference functions, which no mutant here changes.
+fn step02_checks() -> Checks {
+    let f = &step02_box_filter::FILTERING;
+    vec![
+        check("box_filter_averages_num_samples_samples_of_the_pixel", move || {
+            step02_checks::box_filter_averages_num_samples_samples_of_the_pixel(f)
+        }),
+        check("box_filter_gives_a_half_covered_pixel_its_binomial_spread", move || {
+            step02_checks::box_filter_gives_a_half_covered_pixel_its_binomial_spread(f)
+        }),
+        check("box_filter_jittered_averages_one_sample_a_stratum", move || {
+            step02_checks::box_filter_jittered_averages_one_sample_a_stratum(f)
+        }),
+        check("box_filter_jittered_gives_a_half_covered_pixel_its_spread", move || {
+            step02_checks::box_filter_jittered_gives_a_half_covered_pixel_its_spread(f)
+        }),
+        check("filter_weight_vanishes_at_the_radius_and_integrates_to_one", move || {
+            step02_checks::filter_weight_vanishes_at_the_radius_and_integrates_to_one(f)
+        }),
+        check("filter_weight_has_the_lectures_shapes", move || step02_checks::filter_weight_has_the_lectures_shapes(f)),
+        check("filter_weight_counts_each_box_sample_in_its_own_pixel", move || {
+            step02_checks::filter_weight_counts_each_box_sample_in_its_own_pixel(f)
+        }),
+        check("splat_filters_reproduce_a_constant", move || step02_checks::splat_filters_reproduce_a_constant(f)),
+        check("box_splat_gives_the_box_filters_image", move || step02_checks::box_splat_gives_the_box_filters_image(f)),
+        check("tent_and_gaussian_spill_an_edge_into_the_next_pixel", move || {
+            step02_checks::tent_and_gaussian_spill_an_edge_into_the_next_pixel(f)
         }),
     ]
 }
@@ -118,9 +151,10 @@ fn every_mutant_is_caught() {
     for (name, s) in cases {
         assert_caught(name, all_checks(s));
     }
-    // Step 01's checks read only step 01's functions, the same for every mutant here: once is
-    // enough (a check is deterministic: the same functions, the same verdict).
+    // Steps 01 and 02's checks read only their own step's functions, the same for every mutant
+    // here: once is enough (a check is deterministic: the same functions, the same verdict).
     assert_not_blamed_on("step 01", "the mutants of step 03", step01_checks());
+    assert_not_blamed_on("step 02", "the mutants of step 03", step02_checks());
 }
 
 #[test]

@@ -1,10 +1,9 @@
 //! Step 04's checks against the catalogue: every planted mistake fails at least one of them and
-//! none of step 03's; every alternative passes them all.
+//! none of the earlier steps'; every alternative passes them all.
 //!
-//! "Not blamed on an earlier step" is asserted against the checks of steps 01 and 03 (step 02's
-//! do not take an implementation yet). It holds by construction, since those checks call only
-//! their own step's functions, which no mutant of this step changes; it is asserted so that it
-//! stays so.
+//! "Not blamed on an earlier step" is asserted against the checks of steps 01, 02 and 03. It
+//! holds by construction, since those checks call only their own step's functions, which no
+//! mutant of this step changes; it is asserted so that it stays so.
 //!
 //! Run with `--nocapture` to see which checks catch each mutant.
 
@@ -12,6 +11,8 @@
 mod checks;
 #[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
 mod step01_checks;
+#[path = "../../steps/02-box-filter/tests/checks/mod.rs"]
+mod step02_checks;
 #[path = "../../steps/03-orthonormal-basis/tests/checks/mod.rs"]
 mod step03_checks;
 
@@ -220,6 +221,37 @@ fn step03_checks() -> Checks {
     ]
 }
 
+/// Step 02's checks on step 02's reference functions, which no mutant here changes.
+fn step02_checks() -> Checks {
+    let f = &step02_box_filter::FILTERING;
+    vec![
+        check("box_filter_averages_num_samples_samples_of_the_pixel", move || {
+            step02_checks::box_filter_averages_num_samples_samples_of_the_pixel(f)
+        }),
+        check("box_filter_gives_a_half_covered_pixel_its_binomial_spread", move || {
+            step02_checks::box_filter_gives_a_half_covered_pixel_its_binomial_spread(f)
+        }),
+        check("box_filter_jittered_averages_one_sample_a_stratum", move || {
+            step02_checks::box_filter_jittered_averages_one_sample_a_stratum(f)
+        }),
+        check("box_filter_jittered_gives_a_half_covered_pixel_its_spread", move || {
+            step02_checks::box_filter_jittered_gives_a_half_covered_pixel_its_spread(f)
+        }),
+        check("filter_weight_vanishes_at_the_radius_and_integrates_to_one", move || {
+            step02_checks::filter_weight_vanishes_at_the_radius_and_integrates_to_one(f)
+        }),
+        check("filter_weight_has_the_lectures_shapes", move || step02_checks::filter_weight_has_the_lectures_shapes(f)),
+        check("filter_weight_counts_each_box_sample_in_its_own_pixel", move || {
+            step02_checks::filter_weight_counts_each_box_sample_in_its_own_pixel(f)
+        }),
+        check("splat_filters_reproduce_a_constant", move || step02_checks::splat_filters_reproduce_a_constant(f)),
+        check("box_splat_gives_the_box_filters_image", move || step02_checks::box_splat_gives_the_box_filters_image(f)),
+        check("tent_and_gaussian_spill_an_edge_into_the_next_pixel", move || {
+            step02_checks::tent_and_gaussian_spill_an_edge_into_the_next_pixel(f)
+        }),
+    ]
+}
+
 /// Step 01's checks on step 01's reference functions, which no mutant here changes.
 fn step01_checks() -> Checks {
     let s = &step01_pixel_sampling::PIXEL_SAMPLING;
@@ -241,7 +273,7 @@ fn step01_checks() -> Checks {
     ]
 }
 
-/// Asserts that each of `cases` fails a check of this step and none of steps 01 and 03. The
+/// Asserts that each of `cases` fails a check of this step and none of steps 01 to 03. The
 /// earlier steps' checks read only their own step's functions, the same for every mutant here,
 /// so they run once for the group (a check is deterministic: the same functions, the same
 /// verdict).
@@ -250,6 +282,7 @@ fn assert_all_caught(group: &str, cases: Vec<(&str, Step04)>) {
         assert_caught(name, all_checks(s));
     }
     assert_not_blamed_on("step 01", group, step01_checks());
+    assert_not_blamed_on("step 02", group, step02_checks());
     assert_not_blamed_on("step 03", group, step03_checks());
 }
 
