@@ -9,8 +9,9 @@ use trax_course::{bench, kernels, render, tonemap_cmd};
 
 /// The TRaX path-tracing course: run a step's kernel on the simulated TRaX machine.
 ///
-/// With no command, `trax` renders the Cornell box with the most advanced step available
-/// and writes out.png and out.exr in the current directory.
+/// With no command, `trax` renders the Cornell box with the most advanced step available, at
+/// 512x512 and 32 samples a pixel (`trax render`: 1), and writes out.png and out.exr in the
+/// current directory.
 #[derive(Parser)]
 #[command(name = "trax", version, after_help = top_level_help())]
 struct Cli {
@@ -42,7 +43,7 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let command = cli.command.unwrap_or_else(|| Command::Render(Box::default()));
+    let command = cli.command.unwrap_or_else(|| Command::Render(Box::new(render::RenderArgs::first_look())));
     match run(command) {
         // a render stopped by Ctrl-C writes what it has and says so, but did not finish
         Ok(()) if INTERRUPTED.load(Ordering::SeqCst) => ExitCode::from(EXIT_INTERRUPTED),

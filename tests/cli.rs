@@ -635,6 +635,27 @@ fn step_05_warns_that_mirrors_and_glass_render_black() {
     assert_eq!(warnings(&["--step", "5", "--num-samples", "1"]), Vec::<String>::new(), "the Cornell box");
 }
 
+/// `trax` with no arguments, the first command a newcomer runs, renders the Cornell box with
+/// more samples than `trax render`'s 1 (where pure path tracing leaves 91 % of the pixels
+/// black): at most 60 % of its pixels are black (no path of theirs reached the light).
+#[test]
+fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
+    let dir = TestDir::new("no-arguments");
+    let out = assert_ok(trax::<&str>(&dir.path, &[]));
+    let samples = trax_course::render::FIRST_LOOK_SAMPLES;
+    assert!(samples > 1);
+    assert_mentions(
+        &stdout(&out),
+        &["kernel 'pure-path-tracing'", "512x512", &format!("{samples} sample(s) per pixel")],
+    );
+    let (w, h, image) = trax_sim::output::read_exr(&dir.path.join("out.exr")).expect("the EXR");
+    assert_eq!((w, h), (512, 512));
+    let black = image.iter().filter(|c| c.max_element() <= 0.0).count();
+    let share = black as f64 / image.len() as f64;
+    println!("no arguments: {samples} samples a pixel, {:.1} % of the pixels black", 100.0 * share);
+    assert!(share <= 0.6, "{:.1} % of the pixels are black", 100.0 * share);
+}
+
 #[test]
 fn steps_and_help() {
     let dir = TestDir::new("help");

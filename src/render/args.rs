@@ -145,6 +145,11 @@ impl Default for RenderArgs {
 /// `--pass-samples` when it is not given.
 pub const DEFAULT_PASS_SAMPLES: u32 = 16;
 
+/// Samples a pixel of the command with no arguments (`trax`, `cargo run --release`): enough
+/// for a recognisable Cornell box in a few seconds, where `trax render`'s default of 1 leaves
+/// most pixels black with pure path tracing.
+pub const FIRST_LOOK_SAMPLES: u32 = 32;
+
 /// The flags' values once checked, with what they select.
 pub(super) struct Checked {
     pub entry: Entry,
@@ -154,6 +159,12 @@ pub(super) struct Checked {
 }
 
 impl RenderArgs {
+    /// The render `trax` makes when given no command: `trax render`'s defaults, with
+    /// [`FIRST_LOOK_SAMPLES`] samples a pixel.
+    pub fn first_look() -> Self {
+        RenderArgs { num_samples: FIRST_LOOK_SAMPLES, ..RenderArgs::default() }
+    }
+
     /// Whether the render is timed: `--timing`, or a flag that implies it.
     pub fn timed(&self) -> bool {
         self.timing || self.config_file.is_some() || self.l1_off || self.l2_off
