@@ -14,7 +14,7 @@ use step06_pure_path_tracing::tonemap::luminance;
 use step06_pure_path_tracing::{KajiyaSettings, PathCounters};
 use trax_sim::prelude::*;
 use trax_sim::scene::{Material, PointLight, Scene, SceneTriangle, View};
-use trax_testkit::{RenderSpec, Summary, render, sidak, t_quantile, welch};
+use trax_testkit::{RenderSpec, Summary, bonferroni, render, sidak, t_quantile, welch};
 
 use super::{Cases, Radiance, check_level};
 
@@ -327,12 +327,13 @@ pub fn emitters_shine_from_their_front_only(radiance: Radiance) {
 // ---- Step 05's Cornell box ---------------------------------------------------------------------
 
 /// The Cornell box render the agreement check compares: 32 x 32 pixels in 16 blocks of 8 x 8,
-/// paths of up to 8 segments with roulette from 5; step 06 at 1,024 samples a pixel, step 05
-/// (the reference, next-event estimation) at 64.
+/// paths of up to 8 segments with roulette from 5; step 06 at 512 samples a pixel, step 05
+/// (the reference, next-event estimation, rendered once a process) at 512 too, where a pixel's
+/// variance is a fifth of step 06's.
 pub const CORNELL_SIZE: u32 = 32;
 pub const CORNELL_BLOCK: u32 = 8;
-pub const CORNELL_SAMPLES: u32 = 1024;
-pub const KAJIYA_SAMPLES: u32 = 64;
+pub const CORNELL_SAMPLES: u32 = 512;
+pub const KAJIYA_SAMPLES: u32 = 512;
 
 fn cornell_area_light() -> Scene {
     load("cornell", "cornell.obj", Some("area-only.light"))
@@ -351,44 +352,53 @@ fn kajiya_cornell() -> &'static [Vec3] {
 /// in the Cornell box lit by its area light alone (its surfaces are all Lambertian), with paths
 /// of the same maximum length: the two images may differ by noise only. In each of the 16
 /// blocks of 8 x 8 pixels, the 64 differences of the pixels' luminance are independent
-/// estimates of 0: one-sample t-tests, sixteen at Šidák's share of [`check_level`].
+/// estimates of 0, and so are the 1,024 of the whole image: one-sample t-tests, seventeen at
+/// Bonferroni's share of [`check_level`] (the whole image and its blocks are not independent).
 ///
 /// Catches: next-event estimation added to the pure path tracer (the direct light counted
 /// twice), the background added for bounces that leave the box, a Lambertian bounce weighted
-/// by anything but `kd`, light lost or made at a vertex. Its own noise is that of the two
-/// renders: it sees a shift of about 3 % of a block's mean.
+/// by anything but `kd`, light lost or made at a vertex. The smallest shift of the mean it
+/// detects (half the time) is about 2 % over the whole image, and 4 % to 25 % in a block (the
+/// dark blocks, lit by few paths, are the noisiest); the table says which.
 pub fn agrees_with_step_05_on_the_cornell_box(radiance: Radiance) {
-    let level = sidak(check_level(), ((CORNELL_SIZE / CORNELL_BLOCK) * (CORNELL_SIZE / CORNELL_BLOCK)) as usize);
-    let df = (CORNELL_BLOCK * CORNELL_BLOCK - 1) as f64;
-    let critical = t_quantile(df, level);
+    let blocks = CORNELL_SIZE / CORNELL_BLOCK;
+    let level = bonferroni(check_level(), (blocks * blocks) as usize + 1);
     let kajiya = kajiya_cornell();
     let spec = RenderSpec::square(CORNELL_SIZE).samples(CORNELL_SAMPLES).depth(8).seed(32);
     let (pure, _) = render(&cornell_area_light(), &spec, &PathTracer { radiance, settings: KajiyaSettings::DEFAULT });
     let mut cases = Cases::new(
         "radiance",
         format!(
-            "the Cornell box (area light only) differs from step 05's render of it beyond noise (blocks of {CORNELL_BLOCK} x {CORNELL_BLOCK} pixels; t-tests of the luminance differences at level {level:.2e}, critical |t| {critical:.2})"
+            "the Cornell box (area light only) differs from step 05's render of it beyond noise (t-tests of the luminance differences at level {level:.2e} each, over blocks of {CORNELL_BLOCK} x {CORNELL_BLOCK} pixels and the whole image)"
         ),
-        "block (row from the bottom, column)  ->  step 05's mean  step 06's mean (t)",
+        "pixels (blocks by row from the bottom, column)  ->  step 05's mean  step 06's mean (t, critical |t|; the shift of the mean it detects)",
     );
-    let blocks = CORNELL_SIZE / CORNELL_BLOCK;
+    let mut judge = |label: String, pixels: &mut dyn Iterator<Item = usize>| {
+        let (mut a, mut b, mut differences) = (0.0, 0.0, Vec::new());
+        for p in pixels {
+            let (x, y) = (luminance(kajiya[p]) as f64, luminance(pure[p]) as f64);
+            differences.push(y - x);
+            a += x;
+            b += y;
+        }
+        let n = differences.len() as f64;
+        let s = Summary::of(differences);
+        let t = s.mean / s.se();
+        let critical = t_quantile(n - 1.0, level);
+        // the smallest shift of the mean the test would see half the time
+        let detectable = critical * s.se() / (a / n);
+        cases.row(t.abs() < critical, || {
+            format!("{label}  ->  {:.4}  {:.4} (t = {t:.2}, {critical:.2}; {:.1} %)", a / n, b / n, 100.0 * detectable)
+        });
+    };
+    judge("the whole image".into(), &mut (0..(CORNELL_SIZE * CORNELL_SIZE) as usize));
     for bi in 0..blocks {
         for bj in 0..blocks {
-            let mut differences = Vec::new();
-            let (mut a, mut b) = (0.0, 0.0);
-            for i in bi * CORNELL_BLOCK..(bi + 1) * CORNELL_BLOCK {
-                for j in bj * CORNELL_BLOCK..(bj + 1) * CORNELL_BLOCK {
-                    let p = (i * CORNELL_SIZE + j) as usize;
-                    let (x, y) = (luminance(kajiya[p]) as f64, luminance(pure[p]) as f64);
-                    differences.push(y - x);
-                    a += x;
-                    b += y;
-                }
-            }
-            let s = Summary::of(differences);
-            let t = s.mean / s.se();
-            let n = (CORNELL_BLOCK * CORNELL_BLOCK) as f64;
-            cases.row(t.abs() < critical, || format!("({bi}, {bj})  ->  {:.4}  {:.4} (t = {t:.2})", a / n, b / n));
+            let rows = bi * CORNELL_BLOCK..(bi + 1) * CORNELL_BLOCK;
+            let mut pixels = rows.flat_map(|i| {
+                (bj * CORNELL_BLOCK..(bj + 1) * CORNELL_BLOCK).map(move |j| (i * CORNELL_SIZE + j) as usize)
+            });
+            judge(format!("block ({bi}, {bj})"), &mut pixels);
         }
     }
     cases.finish();
@@ -397,9 +407,9 @@ pub fn agrees_with_step_05_on_the_cornell_box(radiance: Radiance) {
 // ---- The caustic -------------------------------------------------------------------------------
 
 /// The light on the caustics scene's floor point under the glass sphere: 16 x 16 pixels, each
-/// averaging 256 cosine-weighted paths from the point.
+/// averaging 128 cosine-weighted paths from the point.
 pub const CAUSTIC_SIZE: u32 = 16;
-pub const CAUSTIC_PATHS: u32 = 256;
+pub const CAUSTIC_PATHS: u32 = 128;
 
 fn caustics_scene() -> Scene {
     load("caustics", "caustics.obj", None)
@@ -449,7 +459,7 @@ fn light_at(radiance: Radiance, scene: &Scene, point: Vec3, seed: u64) -> Summar
 /// centre. From that point, paths into the hemisphere above (cosine-weighted, through the
 /// `radiance` under test) bring back more light with the sphere than without it: Welch's
 /// one-sided t-test over the 256 pixel estimates of each, at [`check_level`], and at least 1.5
-/// times as much.
+/// times as much (the reference solution finds 2.5 times as much).
 ///
 /// Catches: glass that only reflects or only refracts where it should do both, refracted rays
 /// that start on the wrong side of the glass, the index of refraction ignored or inverted,
