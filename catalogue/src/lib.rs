@@ -12,9 +12,34 @@
 
 pub mod step03;
 pub mod step04;
+pub mod step05;
 pub mod step06;
 
+use std::cell::Cell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Once;
+
+/// A named check to run on one implementation: `check("name", || checks::foo(&mutant))`.
+pub type Check<'a> = (&'a str, Box<dyn FnOnce() + 'a>);
+
+thread_local! {
+    /// Raised while [`verdict`] runs a check on this thread: its panic is the verdict, not news.
+    static JUDGING: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Installs, once, a panic hook that stays quiet for the checks [`verdict`] runs (their
+/// messages go into the verdict) and reports every other panic as the default hook does.
+fn quiet_judged_panics() {
+    static INSTALL: Once = Once::new();
+    INSTALL.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !JUDGING.with(Cell::get) {
+                default(info);
+            }
+        }));
+    });
+}
 
 /// What a check did with an implementation.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -32,7 +57,11 @@ impl Verdict {
 
 /// Runs `check`, which panics on failure as a test does, and says how it ended.
 pub fn verdict(check: impl FnOnce()) -> Verdict {
-    match catch_unwind(AssertUnwindSafe(check)) {
+    quiet_judged_panics();
+    let was = JUDGING.with(|j| j.replace(true));
+    let outcome = catch_unwind(AssertUnwindSafe(check));
+    JUDGING.with(|j| j.set(was));
+    match outcome {
         Ok(()) => Verdict::Passed,
         Err(payload) => Verdict::Failed(
             payload
@@ -46,7 +75,7 @@ pub fn verdict(check: impl FnOnce()) -> Verdict {
 
 /// Asserts that at least one of `checks` (name, check) fails on the mutant `mutant`; prints
 /// which did, and the first failure's message, so the catalogue's output reads as a report.
-pub fn assert_caught(mutant: &str, checks: Vec<(&str, Box<dyn FnOnce() + '_>)>) {
+pub fn assert_caught(mutant: &str, checks: Vec<Check<'_>>) {
     let mut caught = Vec::new();
     for (name, check) in checks {
         if let Verdict::Failed(message) = verdict(check) {
@@ -61,7 +90,7 @@ pub fn assert_caught(mutant: &str, checks: Vec<(&str, Box<dyn FnOnce() + '_>)>) 
 }
 
 /// Asserts that every one of `checks` passes on the alternative `alternative`.
-pub fn assert_accepted(alternative: &str, checks: Vec<(&str, Box<dyn FnOnce() + '_>)>) {
+pub fn assert_accepted(alternative: &str, checks: Vec<Check<'_>>) {
     for (name, check) in checks {
         if let Verdict::Failed(message) = verdict(check) {
             panic!("correct alternative `{alternative}` fails `{name}`: {message}");
@@ -72,7 +101,7 @@ pub fn assert_accepted(alternative: &str, checks: Vec<(&str, Box<dyn FnOnce() + 
 
 /// Asserts that none of `checks` (an earlier step's) fails on `mutant`: a mistake in one step
 /// must not be blamed on another.
-pub fn assert_not_blamed_on(step: &str, mutant: &str, checks: Vec<(&str, Box<dyn FnOnce() + '_>)>) {
+pub fn assert_not_blamed_on(step: &str, mutant: &str, checks: Vec<Check<'_>>) {
     for (name, check) in checks {
         if let Verdict::Failed(message) = verdict(check) {
             panic!("mutant `{mutant}` fails `{name}` of {step}, an earlier step: {message}");
@@ -81,6 +110,6 @@ pub fn assert_not_blamed_on(step: &str, mutant: &str, checks: Vec<(&str, Box<dyn
 }
 
 /// A boxed check, for the lists above: `check("name", || checks::foo(&mutant))`.
-pub fn check<'a>(name: &'a str, f: impl FnOnce() + 'a) -> (&'a str, Box<dyn FnOnce() + 'a>) {
+pub fn check<'a>(name: &'a str, f: impl FnOnce() + 'a) -> Check<'a> {
     (name, Box::new(f))
 }
