@@ -62,8 +62,13 @@ impl Drop for TestDir {
     }
 }
 
+/// `relative` in the source tree (`scenes/...`, `configs/...`).
+fn repo_path(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+}
+
 fn cornell_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("cornell")
+    repo_path("scenes/cornell")
 }
 
 fn read_cornell(ext: &str) -> String {
@@ -96,6 +101,22 @@ fn render_to(dir: &TestDir, prefix: &Path, args: &[&str]) -> Output {
     }
     all.extend(args.iter().map(|a| a.to_string()));
     trax(&dir.path, &all)
+}
+
+/// Runs [`render_to`] with prefix `<dir>/<tag>` and `--json <dir>/<tag>.json`, asserts that it
+/// succeeded, and returns the run and the JSON report.
+#[track_caller]
+fn render_json(dir: &TestDir, tag: &str, args: &[&str]) -> (Output, serde_json::Value) {
+    let json = dir.path.join(format!("{tag}.json"));
+    let out = assert_ok(render_to(dir, &dir.path.join(tag), &[args, &["--json", path_arg(&json)]].concat()));
+    (out, read_json(&json))
+}
+
+/// A JSON report, parsed.
+#[track_caller]
+fn read_json(path: &Path) -> serde_json::Value {
+    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} is not JSON ({e}):\n{text}", path.display()))
 }
 
 fn path_arg(path: &Path) -> &str {
@@ -222,7 +243,7 @@ fn assert_exr(path: &Path) {
 }
 
 // ---------------------------------------------------------------------------------------
-// 1-9: bad scene files
+// Bad scene files
 
 #[test]
 fn missing_model_is_an_error_naming_the_path() {
@@ -355,7 +376,7 @@ fn empty_scenes_are_errors() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 10-11: bad flags
+// Bad flags, and the exit status of each kind of failure
 
 #[test]
 fn zero_sizes_counts_and_threads_are_errors_naming_the_flag() {
@@ -475,7 +496,7 @@ fn unknown_step_lists_the_kernels() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 12-16: outputs
+// Outputs
 
 #[test]
 fn successful_render_writes_png_and_exr_of_the_requested_size() {
@@ -500,13 +521,8 @@ fn output_is_identical_whatever_the_host_thread_count() {
     let runs: Vec<(Vec<u8>, Vec<u8>, serde_json::Value)> = ["1", "2"]
         .into_iter()
         .map(|threads| {
-            let prefix = dir.path.join(format!("t{threads}"));
-            let json = dir.path.join(format!("t{threads}.json"));
-            let out = render_to(&dir, &prefix, &["--threads", threads, "--seed", "7", "--json", path_arg(&json)]);
-            assert_success(&out);
-            let text = fs::read_to_string(&json).expect("the JSON report");
-            let report: serde_json::Value =
-                serde_json::from_str(&text).unwrap_or_else(|e| panic!("invalid JSON ({e}):\n{text}"));
+            let (_, report) = render_json(&dir, &format!("t{threads}"), &["--threads", threads, "--seed", "7"]);
+            let text = format!("{report:#}");
             assert_eq!(report["stats"]["pixels"], 256, "{text}");
             assert_eq!(report["settings"]["width"], 16, "{text}");
             assert_eq!(report["settings"]["height"], 16, "{text}");
@@ -530,12 +546,6 @@ fn output_is_identical_whatever_the_host_thread_count() {
 #[test]
 fn json_records_the_samples_rendered_and_the_pass_size_apart() {
     let dir = TestDir::new("json-samples");
-    let report = |tag: &str, args: &[&str]| -> serde_json::Value {
-        let json = dir.path.join(format!("{tag}.json"));
-        let prefix = dir.path.join(tag);
-        assert_ok(render_to(&dir, &prefix, &[args, &["--json", path_arg(&json)]].concat()));
-        serde_json::from_str(&fs::read_to_string(&json).expect("the JSON report")).expect("valid JSON")
-    };
     let pixels = 16 * 16;
     // (flags, samples in the image, --num-samples, passes, complete)
     for (tag, args, image, requested, passes, complete) in [
@@ -543,12 +553,12 @@ fn json_records_the_samples_rendered_and_the_pass_size_apart() {
         ("three-passes", vec!["--num-samples", "40"], 40, 40, 3, true),
         ("stopped", vec!["--num-samples", "48", "--max-passes", "1"], 16, 48, 1, false),
     ] {
-        let r = report(tag, &args);
+        let (_, r) = render_json(&dir, tag, &args);
         let context = format!("{args:?}: {r:#}");
         assert_eq!(r["settings"]["num_samples"], image, "{context}");
         assert_eq!(r["samples"]["per_pixel"], image, "{context}");
         assert_eq!(r["samples"]["requested"], requested, "{context}");
-        assert_eq!(r["samples"]["pass_samples"], DEFAULT_PASS_SAMPLES, "{context}");
+        assert_eq!(r["samples"]["pass_samples"], trax_course::render::DEFAULT_PASS_SAMPLES, "{context}");
         assert_eq!(r["samples"]["passes"], passes, "{context}");
         assert_eq!(r["samples"]["complete"], complete, "{context}");
         assert_eq!(r["stats"]["samples"], pixels * image, "{context}: camera samples");
@@ -572,16 +582,10 @@ fn splatting_filters_size_the_heap_by_the_samples_a_pass_takes() {
     // (--num-samples, --pass-samples, the samples of the largest pass)
     for (samples, pass, largest) in [(1, 1 << 20, 1), (1, 16, 1), (4, 16, 4), (40, 16, 16)] {
         let tag = format!("tent-{samples}-{pass}");
-        let json = dir.path.join(format!("{tag}.json"));
         let (samples, pass) = (samples.to_string(), pass.to_string());
-        let flags = ["--step", "tent-filter", "--width", "32", "--height", "32", "--num-samples", &samples];
-        let out = render_to(
-            &dir,
-            &dir.path.join(&tag),
-            &[&flags[..], &["--pass-samples", &pass, "--json", path_arg(&json)]].concat(),
-        );
-        assert_success(&out);
-        let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+        let size = ["--width", "32", "--height", "32"];
+        let flags = ["--step", "tent-filter", "--num-samples", &samples, "--pass-samples", &pass];
+        let (_, r) = render_json(&dir, &tag, &[&size[..], &flags[..]].concat());
         assert_eq!(r["settings"]["heap_words"], heap_for(32, largest), "{tag}: {}", r["settings"]);
     }
     assert_eq!(heap_for(32, 16), 16 * heap_for(32, 1));
@@ -595,16 +599,13 @@ fn splatting_filters_size_the_heap_by_the_samples_a_pass_takes() {
     let json = dir.path.join("resumed.json");
     let resumed = ["--num-samples", "20", "--resume", "--json", path_arg(&json)];
     assert_ok(render_to(&dir, &parts, &[&flags[..], &resumed[..]].concat()));
-    let r: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+    let r = read_json(&json);
     assert_eq!(r["settings"]["heap_words"], heap_for(16, 4));
     for ext in ["exr", "png"] {
         let (a, b) = (dir.path.join(format!("whole.{ext}")), dir.path.join(format!("parts.{ext}")));
         assert!(read(&a) == read(&b), "{} and {} differ", a.display(), b.display());
     }
 }
-
-/// `--pass-samples` when it is not given (`trax render --help` says so).
-const DEFAULT_PASS_SAMPLES: u32 = 16;
 
 /// Step 05 treats every surface as diffuse: a path ends at a surface of `Kd` 0, so mirrors and
 /// glass come out black. `trax steps` says so, and a render with step 05 of a scene that has
@@ -616,7 +617,7 @@ fn step_05_warns_that_mirrors_and_glass_render_black() {
     let line = steps.lines().find(|l| l.contains("kajiya-path-tracing")).expect("step 05 in `trax steps`");
     assert_mentions(line, &["mirrors and glass", "black"]);
 
-    let caustics = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/caustics/caustics.obj");
+    let caustics = repo_path("scenes/caustics/caustics.obj");
     let warnings = |args: &[&str]| -> Vec<String> {
         let err = assert_success(&render(&dir, args));
         err.lines().filter(|l| l.starts_with("warning: ")).map(str::to_string).collect()
@@ -1092,7 +1093,7 @@ fn a_bad_config_file_names_file_and_line() {
     let err = assert_handled_error(&render(&dir, &["--config-file", path_arg(&missing)]), &dir);
     assert_mentions(&err, &[path_arg(&missing)]);
     // A machine whose memory cannot hold the image.
-    let default = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/default.config")).unwrap();
+    let default = fs::read_to_string(repo_path("configs/default.config")).unwrap();
     let small = dir.file("small.config", &default.replace("MEMORY 100 536870912", "MEMORY 100 1000"));
     let err = assert_handled_error(&render(&dir, &["--config-file", path_arg(&small)]), &dir);
     assert_mentions(&err, &["MEMORY", "small.config", "1000"]);
@@ -1116,10 +1117,7 @@ fn timing_with_pass_flags_is_an_error_naming_both() {
 fn a_timed_render_prints_the_machine_and_the_report_and_json_holds_the_numbers() {
     let dir = TestDir::new("timed");
     let json = dir.path.join("stats.json");
-    let config = dir.file(
-        "small.config",
-        &fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.config")).unwrap(),
-    );
+    let config = dir.file("small.config", &fs::read_to_string(repo_path("configs/tiny.config")).unwrap());
     let out = render(
         &dir,
         &["--step", "1", "--config-file", path_arg(&config), "--num-cores", "2", "--l2-off", "--json", path_arg(&json)],
@@ -1152,7 +1150,7 @@ fn a_timed_render_prints_the_machine_and_the_report_and_json_holds_the_numbers()
         .find_map(|l| l.strip_prefix("   Total clock cycles: \t\t "))
         .and_then(|n| n.trim().parse().ok())
         .expect("a cycle count");
-    let report: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+    let report = read_json(&json);
     let timing = &report["timing"];
     assert_eq!(timing["cycles"].as_u64(), Some(cycles));
     assert_eq!(timing["num_tms"].as_u64(), Some(2));
@@ -1163,10 +1161,7 @@ fn a_timed_render_prints_the_machine_and_the_report_and_json_holds_the_numbers()
     assert!(timing["host_threads"].as_u64().is_some());
 
     // An untimed render's JSON has no model numbers, and the same image.
-    let plain = dir.path.join("plain");
-    let json2 = dir.path.join("plain.json");
-    assert_success(&render_to(&dir, &plain, &["--step", "1", "--num-cores", "2", "--json", path_arg(&json2)]));
-    let untimed: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json2).unwrap()).unwrap();
+    let (_, untimed) = render_json(&dir, "plain", &["--step", "1", "--num-cores", "2"]);
     assert!(untimed["timing"].get("cycles").is_none());
     assert_eq!(untimed["stats"], report["stats"]);
     assert_eq!(fs::read(dir.path.join("plain.exr")).unwrap(), fs::read(dir.path.join("out.exr")).unwrap());
