@@ -7,9 +7,9 @@
 mod checks;
 
 use step01_pixel_sampling::{PIXEL_SAMPLING, PixelSampling, pixel_offset};
-use trax_catalogue::{assert_accepted, assert_caught, check, verdict};
+use trax_catalogue::{Check, assert_accepted, assert_caught, check, verdict};
 
-type Checks<'a> = Vec<(&'a str, Box<dyn FnOnce() + 'a>)>;
+type Checks<'a> = Vec<Check<'a>>;
 
 /// Every check of step 01, on `s`.
 fn all_checks(s: &PixelSampling) -> Checks<'_> {

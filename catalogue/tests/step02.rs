@@ -12,10 +12,10 @@ mod step01_checks;
 use glam::Vec3;
 use step01_pixel_sampling::{PIXEL_SAMPLING, jittered_sample, pixel_centre, random_sample};
 use step02_box_filter::{FILTERING, Filter, Filtering, gaussian_norm};
-use trax_catalogue::{assert_accepted, assert_caught, assert_not_blamed_on, check, verdict};
+use trax_catalogue::{Check, assert_accepted, assert_caught, assert_not_blamed_on, check, verdict};
 use trax_sim::prelude::*;
 
-type Checks<'a> = Vec<(&'a str, Box<dyn FnOnce() + 'a>)>;
+type Checks<'a> = Vec<Check<'a>>;
 type Shade<'s> = &'s mut dyn FnMut(&mut ThreadContext, &Ray) -> Vec3;
 
 /// Every check of step 02, on `f`.
