@@ -189,7 +189,7 @@ impl RenderArgs {
     }
 
     /// `--background` as a colour; white if the flag does not hold three numbers (which
-    /// [`RenderArgs::check`] refuses).
+    /// `trax render` refuses before rendering).
     pub fn background_colour(&self) -> [f32; 3] {
         <[f32; 3]>::try_from(self.background.as_slice()).unwrap_or([1.0; 3])
     }
