@@ -155,14 +155,30 @@
 //! This kernel samples both, so it lights the box with both; a light file with intensity
 //! `0 0 0` leaves the area light alone, as in the published box.
 //!
+//! # Mirrors and glass are black here
+//!
+//! This step knows one kind of surface, the Lambertian one: a surface reflects `kd`, and a
+//! surface whose `kd` is black (`Kd 0 0 0` in the MTL file) reflects nothing at all. Mirrors and
+//! glass are such surfaces (their light is in `Ks`, selected by MTL `illum` 3 to 7, which this
+//! step does not read), so a camera ray that meets one shows only its emission, black; a path
+//! that meets one ends there ([`Termination::Absorbed`]); and a shadow ray stops at one like at
+//! any other surface, so glass casts the shadow of a stone. In `scenes/caustics/` the glass
+//! sphere and the mirror are black, the sphere's shadow is whole and there is no caustic. Step
+//! 06 follows paths through mirrors and glass.
+//!
 //! # Your part
 //!
 //! Write the bodies of [`sample_triangle`], [`triangle_pdf`], [`emitted`], [`choose_light`],
 //! [`pick_emitter`], [`area_light_estimate`], [`direct_light_one`], [`termination`],
-//! [`radiance`] and [`continue_path`]. The tests light a closed sphere from its centre, where
-//! every bounce adds a known share of light, compare the direct light under a triangle with the
-//! closed-form irradiance of a polygon, and check that Russian roulette leaves the mean alone
-//! while a minimum attenuation does not.
+//! [`radiance`] and [`continue_path`]. The tests check each piece alone (the points on a
+//! triangle are uniform, the emitters are picked by area, the roulette survives as often as it
+//! says), compare the direct light under triangle lights, one of them and three of unequal area,
+//! with the closed-form irradiance of a polygon, and render two closed spheres whose images are
+//! known in closed form: one lit by a point light at its centre, where every bounce adds a known
+//! share of light, and one whose walls glow, where next-event estimation must count the
+//! emission once. They also check that Russian roulette leaves the mean alone while a minimum
+//! attenuation does not. A test that fails names the function it suspects, the scene, what was
+//! expected and what came.
 
 use std::f32::consts::FRAC_1_PI;
 
@@ -181,13 +197,22 @@ pub const SHADOW_EPSILON: f32 = 1e-4;
 // ---- A uniform point on a triangle ------------------------------------------------------------
 
 /// Barycentric weights `(b1, b2)` of `p1` and `p2` (the weight of `p0` is `1 - b1 - b2`) of a
-/// uniformly distributed point on a triangle, from two uniform numbers in [0, 1):
-/// `b0 = 1 - √u1`, `b1 = u2 √u1`, `b2 = (1 - u2) √u1`.
+/// point distributed uniformly over a triangle, from two uniform numbers in [0, 1): both
+/// weights at least 0, their sum at most 1. Pdf: [`triangle_pdf`].
 ///
-/// Why the square root: `s = √u1` picks a segment parallel to the edge `p1 p2`, a fraction `s`
-/// of the way from `p0` to that edge, and `u2` a uniform point along it. The segment's length
-/// grows in proportion to `s`, so a uniform point of the triangle must land on segments near
-/// `s` with density `2s`: `P(s <= t) = t²`, which `s = √u1` gives. Pdf: [`triangle_pdf`].
+/// One way to get there, in two steps. Cut the triangle into segments parallel to the edge
+/// `p1 p2`: the segment at `s` lies a fraction `s` of the way from `p0` to that edge, and its
+/// length is `s` times the edge's. A uniform point of the triangle lies on segment `s` with a
+/// density proportional to that length, so the marginal density of `s` on [0, 1] is `2s`, and
+/// its distribution function is `F(s) = s²`. Inverting a distribution function turns a uniform
+/// number into a number with that distribution (`s = F⁻¹(u)` has `P(s <= t) = P(u <= F(t)) =
+/// F(t)`): that inverse is where a square root comes in. Given its segment, the point is
+/// uniform along it, which the second number gives. The point's barycentric weights then follow
+/// from where the segment's ends lie on the edges `p0 p1` and `p0 p2`.
+///
+/// Taking `s` uniform instead (no inversion) crowds the points toward `p0`, where the segments
+/// are short. Any other construction that is uniform over the triangle is as good: the tests
+/// check the distribution of the points, not the formula.
 pub fn sample_triangle(u1: f32, u2: f32) -> (f32, f32) {
     // BEGIN SOLUTION
     let s = u1.sqrt();
@@ -232,7 +257,9 @@ pub enum LightChoice {
 
 /// Chooses between the point light and the area lights with the uniform number `u` in [0, 1):
 /// probability 1/2 each (point light for `u < 1/2`) when the scene has both, probability 1 for
-/// the only kind it has.
+/// the only kind it has. (Any split in (0, 1) gives an unbiased estimate, as long as the
+/// probability the choice reports is the one it was made with: the tests check that, not the
+/// 1/2.)
 pub fn choose_light(has_point: bool, has_area: bool, u: f32) -> LightChoice {
     // BEGIN SOLUTION
     match (has_point, has_area) {
