@@ -31,7 +31,6 @@
 
 pub mod bvh;
 pub mod camera;
-pub mod chi2;
 pub mod context;
 pub mod error;
 pub mod layout;
