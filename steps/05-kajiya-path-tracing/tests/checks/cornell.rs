@@ -4,7 +4,8 @@
 //!
 //! No closed form gives the box's image, so these checks do not judge its brightness: the
 //! furnaces and the irradiance checks do that against closed forms, and step 06's agreement
-//! test compares the box with pure path tracing. What they protect is said in each.
+//! check (`agrees_with_step_05_on_the_cornell_box`) compares the box with pure path tracing.
+//! What these protect is said in each.
 
 use std::path::Path;
 
@@ -117,7 +118,10 @@ pub fn depth_one_shows_the_light_and_nothing_else(radiance: Radiance) {
 /// [`level`], 256 pixels), with the camera rays jittered over the pixel by the kernel and through
 /// the pixel centres (where only the paths' noise is left); option 1 traces a quarter of the
 /// camera rays and fewer rays in all. Each option's error is estimated from two renders with
-/// different seeds (their RMSE over √2) and printed with its ray count.
+/// different seeds (their RMSE over √2) and printed with its ray count. The t-tests detect a
+/// mean difference of about 0.16 (box filter) and 0.07 (centres) in the sum of a pixel's
+/// channels, 14 % and 6 % of the box's mean, with probability 0.99: enough for a `gi_rays`
+/// mistake, which shifts the indirect light by a factor.
 ///
 /// This compares the kernel with itself, with `gi_rays` 1 as the reference: what it protects
 /// is `gi_rays` in a scene with colour and occlusion (the furnace checks it against the closed

@@ -5,7 +5,10 @@
 //! The irradiance checks look at one floor point `P` through a camera whose image plane lies
 //! 1e5 away (a field of view of 2e-5 radians: every pixel sees `P`) and render at depth 2, the
 //! direct light alone: 64 x 64 pixels, 16 samples each (64 with two lights), 4,096 per-pixel
-//! means, independent estimates of `kd / π · E(P)`.
+//! means, independent estimates of `kd / π · E(P)`. At [`super::level`] the t-tests detect a
+//! shift of the mean of 0.4 % (one triangle), 1.5 % (three triangles) and 0.9 % (a point and a
+//! triangle light) with probability 0.99 (printed with each render); the mistakes they exist for
+//! shift it by far more.
 
 use std::f64::consts::PI;
 

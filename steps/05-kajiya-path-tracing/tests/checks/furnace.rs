@@ -24,7 +24,10 @@
 //! that interval.
 //!
 //! Renders: 32 x 32 pixels, 8 samples each (8,192 paths; 64 samples with Russian roulette, far
-//! noisier). The per-pixel means are the independent estimates of the t-tests.
+//! noisier). The per-pixel means are the independent estimates of the t-tests. Without roulette
+//! the estimates hardly vary (a t margin of 1e-5), so the mesh's interval is the tolerance; with
+//! roulette the tests detect a shift of 1.1 % (roulette from segment 2), 0.3 % (the default)
+//! and 1.7 % (four paths a first hit) with probability 0.99 at [`super::level`] (printed).
 
 use glam::Vec3;
 use step05_kajiya_path_tracing::KajiyaSettings;
