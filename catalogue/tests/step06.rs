@@ -1,16 +1,29 @@
-//! Step 06's checks against the catalogue: every planted mistake fails at least one of them,
-//! every alternative passes them all.
+//! Step 06's checks against the catalogue: every planted mistake fails at least one of them and
+//! none of the earlier steps'; every alternative passes them all.
+//!
+//! "Not blamed on an earlier step" is asserted against the checks of steps 01 to 04, once for
+//! all the mutants: it holds by construction, since those checks call only their own step's
+//! functions, which no mutant of step 06 changes (and a check is deterministic: the same
+//! functions, the same verdict); it is asserted so that it stays so.
 //!
 //! Run with `--nocapture` to see which checks catch each mutant.
 
 #[path = "../../steps/06-pure-path-tracing/tests/checks/mod.rs"]
 mod checks;
+#[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
+mod step01_checks;
+#[path = "../../steps/02-box-filter/tests/checks/mod.rs"]
+mod step02_checks;
+#[path = "../../steps/03-orthonormal-basis/tests/checks/mod.rs"]
+mod step03_checks;
+#[path = "../../steps/04-hemisphere-sampling/tests/checks/mod.rs"]
+mod step04_checks;
 
 use trax_catalogue::step06::{Reference, Student, alternatives as alt, mutants as m};
-use trax_catalogue::{assert_accepted, assert_caught, check};
+use trax_catalogue::{Check, assert_accepted, assert_caught, assert_not_blamed_on, check};
 
 /// Every check of step 06, on the student `S`.
-fn all_checks<S: Student>() -> Vec<(&'static str, Box<dyn FnOnce()>)> {
+fn all_checks<S: Student>() -> Vec<Check<'static>> {
     use checks::{fresnel_dielectric, radiance, reflect, refract, scatter};
     vec![
         check("reflect::obeys_the_law_of_reflection", || reflect::obeys_the_law_of_reflection(S::reflect)),
@@ -143,4 +156,145 @@ fn provided_surface_of_follows_the_illum_table() {
             );
         }
     }
+}
+
+#[test]
+fn no_mutant_is_blamed_on_an_earlier_step() {
+    let mutants = "any mutant of step 06";
+    assert_not_blamed_on("step 01", mutants, step01());
+    assert_not_blamed_on("step 02", mutants, step02());
+    assert_not_blamed_on("step 03", mutants, step03());
+    assert_not_blamed_on("step 04", mutants, step04());
+}
+
+/// Step 01's checks on step 01's reference functions.
+fn step01() -> Vec<Check<'static>> {
+    use step01_checks as c;
+    let s = &step01_pixel_sampling::PIXEL_SAMPLING;
+    vec![
+        check("pixel_centre_is_the_middle_of_the_pixel", move || c::pixel_centre_is_the_middle_of_the_pixel(s)),
+        check("pixel_offset_stays_in_the_pixel", move || c::pixel_offset_stays_in_the_pixel(s)),
+        check("pixel_offset_is_uniform_over_the_pixel", move || c::pixel_offset_is_uniform_over_the_pixel(s)),
+        check("the_kernel_samples_the_whole_pixel", move || c::the_kernel_samples_the_whole_pixel(s)),
+        check("jittered_offset_gives_each_stratum_one_sample", move || {
+            c::jittered_offset_gives_each_stratum_one_sample(s)
+        }),
+        check("jittered_offset_is_uniform_within_each_stratum", move || {
+            c::jittered_offset_is_uniform_within_each_stratum(s)
+        }),
+    ]
+}
+
+/// Step 02's checks on step 02's reference functions.
+fn step02() -> Vec<Check<'static>> {
+    use step02_checks as c;
+    let f = &step02_box_filter::FILTERING;
+    vec![
+        check("box_filter_averages_num_samples_samples_of_the_pixel", move || {
+            c::box_filter_averages_num_samples_samples_of_the_pixel(f)
+        }),
+        check("box_filter_gives_a_half_covered_pixel_its_binomial_spread", move || {
+            c::box_filter_gives_a_half_covered_pixel_its_binomial_spread(f)
+        }),
+        check("box_filter_jittered_averages_one_sample_a_stratum", move || {
+            c::box_filter_jittered_averages_one_sample_a_stratum(f)
+        }),
+        check("box_filter_jittered_gives_a_half_covered_pixel_its_spread", move || {
+            c::box_filter_jittered_gives_a_half_covered_pixel_its_spread(f)
+        }),
+        check("filter_weight_vanishes_at_the_radius_and_integrates_to_one", move || {
+            c::filter_weight_vanishes_at_the_radius_and_integrates_to_one(f)
+        }),
+        check("filter_weight_has_the_lectures_shapes", move || c::filter_weight_has_the_lectures_shapes(f)),
+        check("filter_weight_counts_each_box_sample_in_its_own_pixel", move || {
+            c::filter_weight_counts_each_box_sample_in_its_own_pixel(f)
+        }),
+        check("splat_filters_reproduce_a_constant", move || c::splat_filters_reproduce_a_constant(f)),
+        check("box_splat_gives_the_box_filters_image", move || c::box_splat_gives_the_box_filters_image(f)),
+        check("tent_and_gaussian_spill_an_edge_into_the_next_pixel", move || {
+            c::tent_and_gaussian_spill_an_edge_into_the_next_pixel(f)
+        }),
+    ]
+}
+
+/// Step 03's checks on step 03's reference functions.
+fn step03() -> Vec<Check<'static>> {
+    use step03_checks as c;
+    use step03_orthonormal_basis::{Onb, smallest_axis};
+    vec![
+        check("smallest_axis_picks_the_smallest_component_in_size", || {
+            c::smallest_axis_picks_the_smallest_component_in_size(smallest_axis)
+        }),
+        check("basis_keeps_the_normal_as_z", || c::basis_keeps_the_normal_as_z(Onb::from_normal, "Onb::from_normal")),
+        check("basis_is_orthonormal", || c::basis_is_orthonormal(Onb::from_normal, "Onb::from_normal")),
+        check("basis_is_right_handed", || c::basis_is_right_handed(Onb::from_normal, "Onb::from_normal")),
+        check("to_world_combines_the_frame_vectors", || {
+            c::to_world_combines_the_frame_vectors(Onb::to_world, "Onb::to_world")
+        }),
+        check("to_local_finds_the_coordinates_in_the_frame", || {
+            c::to_local_finds_the_coordinates_in_the_frame(Onb::to_local, "Onb::to_local")
+        }),
+    ]
+}
+
+/// Step 04's checks on step 04's reference functions.
+fn step04() -> Vec<Check<'static>> {
+    use step04_checks::{occlusion, warps};
+    use step04_hemisphere_sampling::{
+        COSINE, Onb, UNIFORM, ambient_visibility, cosine_hemisphere_pdf, hemisphere_direction, project_to_hemisphere,
+        sample_cosine_hemisphere, sample_disc_rejection, sample_hemicube_rejection, uniform_hemisphere_pdf,
+    };
+    vec![
+        check("hemicube_directions_are_uniform_on_the_hemisphere", || {
+            warps::hemicube_directions_are_uniform_on_the_hemisphere(
+                sample_hemicube_rejection,
+                "sample_hemicube_rejection",
+            )
+        }),
+        check("hemicube_skips_the_centre", || {
+            warps::hemicube_skips_the_centre(sample_hemicube_rejection, "sample_hemicube_rejection")
+        }),
+        check("uniform_pdf_is_one_over_two_pi_on_the_hemisphere", || {
+            warps::uniform_pdf_is_one_over_two_pi_on_the_hemisphere(uniform_hemisphere_pdf, "uniform_hemisphere_pdf")
+        }),
+        check("disc_points_are_uniform_in_the_unit_disc", || {
+            warps::disc_points_are_uniform_in_the_unit_disc(sample_disc_rejection, "sample_disc_rejection")
+        }),
+        check("disc_points_exclude_the_circle", || {
+            warps::disc_points_exclude_the_circle(sample_disc_rejection, "sample_disc_rejection")
+        }),
+        check("projection_lifts_the_point_straight_up", || {
+            warps::projection_lifts_the_point_straight_up(project_to_hemisphere, "project_to_hemisphere")
+        }),
+        check("projected_disc_points_follow_the_cosine_density", || {
+            warps::projected_disc_points_follow_the_cosine_density(project_to_hemisphere, "project_to_hemisphere")
+        }),
+        check("cosine_directions_follow_cos_theta_over_pi", || {
+            warps::cosine_directions_follow_cos_theta_over_pi(sample_cosine_hemisphere, "sample_cosine_hemisphere")
+        }),
+        check("cosine_pdf_is_cos_theta_over_pi", || {
+            warps::cosine_pdf_is_cos_theta_over_pi(cosine_hemisphere_pdf, "cosine_hemisphere_pdf")
+        }),
+        check("hemisphere_direction_carries_directions_to_the_normal", || {
+            warps::hemisphere_direction_carries_directions_to_the_normal(
+                hemisphere_direction,
+                Onb::from_normal,
+                "hemisphere_direction",
+            )
+        }),
+        check("an_open_floor_sees_everything", || occlusion::an_open_floor_sees_everything(&ambient_visibility)),
+        check("next_to_a_wall_the_estimate_is_the_exact_visibility", || {
+            occlusion::next_to_a_wall_the_estimate_is_the_exact_visibility(&ambient_visibility)
+        }),
+        check("both_samplers_shade_the_cornell_box_alike", || {
+            occlusion::both_samplers_shade_the_cornell_box_alike(&ambient_visibility)
+        }),
+        check("occlusion_only_takes_ambient_light_away", || {
+            occlusion::occlusion_only_takes_ambient_light_away(&ambient_visibility)
+        }),
+        check("the_kernels_render_the_cornell_box", || {
+            occlusion::the_kernels_render_the_cornell_box(&COSINE, &UNIFORM)
+        }),
+        check("ao_settings_follow_the_scene_size", occlusion::ao_settings_follow_the_scene_size),
+    ]
 }
