@@ -649,6 +649,11 @@ fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
         &stdout(&out),
         &["kernel 'pure-path-tracing'", "512x512", &format!("{samples} sample(s) per pixel")],
     );
+    // the images and nothing else (no saved sum: one pass)
+    let mut written: Vec<String> =
+        fs::read_dir(&dir.path).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    written.sort();
+    assert_eq!(written, ["out.exr", "out.png"]);
     let (w, h, image) = trax_sim::output::read_exr(&dir.path.join("out.exr")).expect("the EXR");
     assert_eq!((w, h), (512, 512));
     let black = image.iter().filter(|c| c.max_element() <= 0.0).count();

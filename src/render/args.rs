@@ -160,9 +160,9 @@ pub(super) struct Checked {
 
 impl RenderArgs {
     /// The render `trax` makes when given no command: `trax render`'s defaults, with
-    /// [`FIRST_LOOK_SAMPLES`] samples a pixel.
+    /// [`FIRST_LOOK_SAMPLES`] samples a pixel in one pass (so that it leaves no `out.accum`).
     pub fn first_look() -> Self {
-        RenderArgs { num_samples: FIRST_LOOK_SAMPLES, ..RenderArgs::default() }
+        RenderArgs { num_samples: FIRST_LOOK_SAMPLES, pass_samples: Some(FIRST_LOOK_SAMPLES), ..RenderArgs::default() }
     }
 
     /// Whether the render is timed: `--timing`, or a flag that implies it.
