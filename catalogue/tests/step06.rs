@@ -1,7 +1,7 @@
 //! Step 06's checks against the catalogue: every planted mistake fails at least one of them and
 //! none of the earlier steps'; every alternative passes them all.
 //!
-//! "Not blamed on an earlier step" is asserted against the checks of steps 01 to 04, once for
+//! "Not blamed on an earlier step" is asserted against the checks of steps 01 to 05, once for
 //! all the mutants: it holds by construction, since those checks call only their own step's
 //! functions, which no mutant of step 06 changes (and a check is deterministic: the same
 //! functions, the same verdict); it is asserted so that it stays so.
@@ -18,6 +18,8 @@ mod step02_checks;
 mod step03_checks;
 #[path = "../../steps/04-hemisphere-sampling/tests/checks/mod.rs"]
 mod step04_checks;
+#[path = "../../steps/05-kajiya-path-tracing/tests/checks/mod.rs"]
+mod step05_checks;
 
 use trax_catalogue::step06::{Reference, Student, alternatives as alt, mutants as m};
 use trax_catalogue::{Check, assert_accepted, assert_caught, assert_not_blamed_on, check};
@@ -165,6 +167,7 @@ fn no_mutant_is_blamed_on_an_earlier_step() {
     assert_not_blamed_on("step 02", mutants, step02());
     assert_not_blamed_on("step 03", mutants, step03());
     assert_not_blamed_on("step 04", mutants, step04());
+    assert_not_blamed_on("step 05", mutants, step05());
 }
 
 /// Step 01's checks on step 01's reference functions.
@@ -296,5 +299,62 @@ fn step04() -> Vec<Check<'static>> {
             occlusion::the_kernels_render_the_cornell_box(&COSINE, &UNIFORM)
         }),
         check("ao_settings_follow_the_scene_size", occlusion::ao_settings_follow_the_scene_size),
+    ]
+}
+
+/// Step 05's checks on step 05's reference functions.
+fn step05() -> Vec<Check<'static>> {
+    use step05_checks::{cornell, direct_light, furnace, glowing_sphere, light_sampling};
+    use step05_kajiya_path_tracing::{
+        Kajiya, KajiyaSettings, choose_light, emitted, pick_emitter, radiance, sample_triangle, termination,
+        triangle_pdf,
+    };
+    use trax_sim::prelude::Kernel;
+    fn kajiya(settings: KajiyaSettings) -> Box<dyn Kernel> {
+        Box::new(Kajiya { settings })
+    }
+    vec![
+        check("sample_triangle_is_uniform", || light_sampling::sample_triangle_is_uniform(sample_triangle)),
+        check("triangle_pdf_is_one_over_the_area", || light_sampling::triangle_pdf_is_one_over_the_area(triangle_pdf)),
+        check("emitted_is_one_sided", || light_sampling::emitted_is_one_sided(emitted)),
+        check("choose_light_reports_its_probability", || {
+            light_sampling::choose_light_reports_its_probability(choose_light)
+        }),
+        check("pick_emitter_picks_by_area", || light_sampling::pick_emitter_picks_by_area(pick_emitter)),
+        check("termination_rules", || {
+            light_sampling::termination_rules(&|settings, attenuation, segments, rng| {
+                termination(settings, attenuation, segments, rng)
+            })
+        }),
+        check("one_triangle_gives_lamberts_irradiance", || {
+            direct_light::one_triangle_gives_lamberts_irradiance(&kajiya)
+        }),
+        check("unequal_triangles_give_the_sum_of_their_irradiances", || {
+            direct_light::unequal_triangles_give_the_sum_of_their_irradiances(&kajiya)
+        }),
+        check("a_point_and_an_area_light_add_up", || direct_light::a_point_and_an_area_light_add_up(&kajiya)),
+        check("depth_one_shows_only_the_lights_seen_directly", || {
+            direct_light::depth_one_shows_only_the_lights_seen_directly(&kajiya)
+        }),
+        check("depth_two_is_step_01s_direct_light", || {
+            direct_light::depth_two_is_step_01s_direct_light(&radiance, &kajiya)
+        }),
+        check("each_bounce_adds_kd_of_the_light_before_it", || {
+            furnace::each_bounce_adds_kd_of_the_light_before_it(&kajiya)
+        }),
+        check("russian_roulette_leaves_the_mean_alone", || furnace::russian_roulette_leaves_the_mean_alone(&kajiya)),
+        check("a_minimum_attenuation_loses_light", || furnace::a_minimum_attenuation_loses_light(&kajiya)),
+        check("gi_rays_average_the_indirect_light", || furnace::gi_rays_average_the_indirect_light(&kajiya)),
+        check("emission_counts_once_with_next_event_estimation", || {
+            glowing_sphere::emission_counts_once_with_next_event_estimation(&kajiya)
+        }),
+        check("russian_roulette_keeps_the_glow", || glowing_sphere::russian_roulette_keeps_the_glow(&kajiya)),
+        check("the_box_renders_without_nan_or_infinity", || cornell::the_box_renders_without_nan_or_infinity(&kajiya)),
+        check("depth_one_shows_the_light_and_nothing_else", || {
+            cornell::depth_one_shows_the_light_and_nothing_else(&radiance)
+        }),
+        check("gi_rays_and_more_samples_agree_in_the_box", || {
+            cornell::gi_rays_and_more_samples_agree_in_the_box(&kajiya, &radiance)
+        }),
     ]
 }
