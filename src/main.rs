@@ -9,9 +9,8 @@ use trax_course::{bench, kernels, render, tonemap_cmd};
 
 /// The TRaX path-tracing course: run a step's kernel on the simulated TRaX machine.
 ///
-/// With no command, `trax` renders the Cornell box with the most advanced step available, at
-/// 512x512 and 32 samples a pixel (`trax render`: 1), and writes out.png and out.exr in the
-/// current directory.
+/// With no command, `trax` renders the Cornell box with Kajiya path tracing (step 05) at
+/// 512x512 and 16 samples a pixel, and writes out.png and out.exr in the current directory.
 #[derive(Parser)]
 #[command(name = "trax", version, after_help = top_level_help())]
 struct Cli {

@@ -636,9 +636,11 @@ fn step_05_warns_that_mirrors_and_glass_render_black() {
     assert_eq!(warnings(&["--step", "5", "--num-samples", "1"]), Vec::<String>::new(), "the Cornell box");
 }
 
-/// `trax` with no arguments, the first command a newcomer runs, renders the Cornell box with
-/// more samples than `trax render`'s 1 (where pure path tracing leaves 91 % of the pixels
-/// black): at most 60 % of its pixels are black (no path of theirs reached the light).
+/// `trax` with no arguments, the first command a newcomer runs, renders a clean Cornell box:
+/// step 05 with more samples than `trax render`'s 1 (where pure path tracing leaves 91 % of the
+/// pixels black). Every camera ray meets a surface that sees a light directly or after a bounce,
+/// so at most 1 % of the pixels may stay black after 16 samples (0.6 % do, in the shadows under
+/// the blocks), and the image's mean is within the clamp (nothing burnt out).
 #[test]
 fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
     let dir = TestDir::new("no-arguments");
@@ -647,7 +649,11 @@ fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
     assert!(samples > 1);
     assert_mentions(
         &stdout(&out),
-        &["kernel 'pure-path-tracing'", "512x512", &format!("{samples} sample(s) per pixel")],
+        &[
+            &format!("kernel '{}'", trax_course::render::FIRST_LOOK_STEP),
+            "512x512",
+            &format!("{samples} sample(s) per pixel"),
+        ],
     );
     // the images and nothing else (no saved sum: one pass)
     let mut written: Vec<String> =
@@ -659,7 +665,9 @@ fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
     let black = image.iter().filter(|c| c.max_element() <= 0.0).count();
     let share = black as f64 / image.len() as f64;
     println!("no arguments: {samples} samples a pixel, {:.1} % of the pixels black", 100.0 * share);
-    assert!(share <= 0.6, "{:.1} % of the pixels are black", 100.0 * share);
+    assert!(share <= 0.01, "{:.1} % of the pixels are black", 100.0 * share);
+    let mean = image.iter().map(|c| c.as_dvec3()).sum::<glam::DVec3>() / image.len() as f64;
+    assert!(mean.min_element() > 0.05 && mean.max_element() < 1.0, "the image's mean is {mean}");
 }
 
 #[test]

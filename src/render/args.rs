@@ -145,10 +145,15 @@ impl Default for RenderArgs {
 /// `--pass-samples` when it is not given.
 pub const DEFAULT_PASS_SAMPLES: u32 = 16;
 
-/// Samples a pixel of the command with no arguments (`trax`, `cargo run --release`): enough
-/// for a recognisable Cornell box in a few seconds, where `trax render`'s default of 1 leaves
-/// most pixels black with pure path tracing.
-pub const FIRST_LOOK_SAMPLES: u32 = 32;
+/// Samples a pixel of the command with no arguments (`trax`, `cargo run --release`): with
+/// [`FIRST_LOOK_STEP`], a clean Cornell box in a few seconds, where `trax render`'s default (pure
+/// path tracing, 1 sample) leaves most pixels black.
+pub const FIRST_LOOK_SAMPLES: u32 = 16;
+
+/// The kernel of the command with no arguments: step 05, Kajiya path tracing, whose direct light
+/// at every vertex gives the least noise for the time (pure path tracing, step 06, waits for
+/// paths to hit the light by chance: at 32 samples a pixel more than half its pixels are black).
+pub const FIRST_LOOK_STEP: &str = "kajiya-path-tracing";
 
 /// The flags' values once checked, with what they select.
 pub(super) struct Checked {
@@ -159,10 +164,16 @@ pub(super) struct Checked {
 }
 
 impl RenderArgs {
-    /// The render `trax` makes when given no command: `trax render`'s defaults, with
-    /// [`FIRST_LOOK_SAMPLES`] samples a pixel in one pass (so that it leaves no `out.accum`).
+    /// The render `trax` makes when given no command: `trax render`'s defaults, with step 05
+    /// ([`FIRST_LOOK_STEP`]) at [`FIRST_LOOK_SAMPLES`] samples a pixel in one pass (so that it
+    /// leaves no `out.accum`).
     pub fn first_look() -> Self {
-        RenderArgs { num_samples: FIRST_LOOK_SAMPLES, pass_samples: Some(FIRST_LOOK_SAMPLES), ..RenderArgs::default() }
+        RenderArgs {
+            step: Some(FIRST_LOOK_STEP.to_string()),
+            num_samples: FIRST_LOOK_SAMPLES,
+            pass_samples: Some(FIRST_LOOK_SAMPLES),
+            ..RenderArgs::default()
+        }
     }
 
     /// Whether the render is timed: `--timing`, or a flag that implies it.

@@ -30,7 +30,7 @@ use trax_sim::scene::Scene;
 use trax_sim::timing::config::MachineConfig;
 use trax_sim::timing::report::TimingReport;
 
-pub use args::{DEFAULT_PASS_SAMPLES, FIRST_LOOK_SAMPLES, RenderArgs};
+pub use args::{DEFAULT_PASS_SAMPLES, FIRST_LOOK_SAMPLES, FIRST_LOOK_STEP, RenderArgs};
 pub use mem_file::write_mem_file;
 pub use plan::with_heap;
 pub use summary::summary;
