@@ -639,8 +639,8 @@ fn step_05_warns_that_mirrors_and_glass_render_black() {
 /// `trax` with no arguments, the first command a newcomer runs, renders a clean Cornell box:
 /// step 05 with more samples than `trax render`'s 1 (where pure path tracing leaves 91 % of the
 /// pixels black). Every camera ray meets a surface that sees a light directly or after a bounce,
-/// so at most 1 % of the pixels may stay black after 16 samples (0.6 % do, in the shadows under
-/// the blocks), and the image's mean is within the clamp (nothing burnt out).
+/// so at most 1 % of the pixels may stay black after 16 samples (0.6 % do, on this seed), and
+/// the image's mean is within the clamp (nothing burnt out).
 #[test]
 fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
     let dir = TestDir::new("no-arguments");
