@@ -1,7 +1,7 @@
 //! `trax-testkit`: what the course's tests share, so that every step judges its kernels the same
 //! way.
 //!
-//! - [`render`]: run a kernel on a scene and get the framebuffer back, with the heap the kernel
+//! - [`mod@render`]: run a kernel on a scene and get the framebuffer back, with the heap the kernel
 //!   asks for ([`RenderSpec`]).
 //! - [`stats`]: summaries of independent estimates, Student's t and Welch's t-tests, and the
 //!   Šidák and Bonferroni corrections for running many tests at one level, the exact binomial
