@@ -5,6 +5,7 @@
 
 pub mod accumulate;
 pub mod bench;
+pub mod course;
 pub mod error;
 pub mod kernels;
 pub mod render;

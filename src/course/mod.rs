@@ -1,0 +1,11 @@
+//! Course tooling: what turns the instructor's workspace into what students get.
+//!
+//! - [`markers`]: the `// BEGIN SOLUTION` / `// END SOLUTION` blocks of the steps' sources, found
+//!   and checked, and what replaces them in a student's copy;
+//! - [`release`]: `trax release --out DIR [--through N]`, the student workspace.
+//!
+//! None of it renders: it reads and writes the workspace's files, and builds a release only when
+//! asked to (`--check`).
+
+pub mod markers;
+pub mod release;

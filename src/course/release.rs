@@ -1,0 +1,1106 @@
+//! `trax release --out DIR [--through N]`: the student workspace.
+//!
+//! A release is a copy of the course's workspace that a student can be handed: it builds with
+//! `cargo build --locked`, every step's tests run, and no reference solution is in it. It is
+//! made in two stages: [`plan()`] reads the workspace and settles every file of the release in
+//! memory, checking everything that can be checked without building; [`write()`] puts the files in
+//! a temporary directory beside `DIR`, optionally builds them there (`--check`), and renames the
+//! directory to `DIR` at the end. Whatever fails, nothing is left at `DIR`.
+//!
+//! # What goes in
+//!
+//! Only the top-level entries of [`RELEASED`]: `trax-sim/`, `testkit/`, `steps/`, `scenes/`,
+//! `configs/`, `src/` (the `trax` command; the front end calls the steps' functions, whose
+//! `todo!()` bodies compile), `examples/`, `Cargo.toml` (its workspace members reduced to what
+//! the release holds), `Cargo.lock` (the removed members' entries pruned, as Cargo itself would
+//! prune them), `rustfmt.toml`, `.gitignore` and `ARCHITECTURE.md`; then a student `README.md`
+//! made from `student-readme.md` (beside this file) and the list of what each step asks, and
+//! [`STAMP`]. Every other top-level entry stays out and the summary lists it: the instructor's
+//! `README.md`, `catalogue/` (planted mistakes and alternative solutions), the root package's
+//! `tests/` (the front end's end-to-end tests and the byte-exact snapshots of the solutions'
+//! renders, `tests/snapshots/`), `slides/`, `.ci/`, `.git/`, `target/`, and anything added later
+//! until it is listed here.
+//!
+//! Inside those entries:
+//! - each solution block of a step beyond `--through` becomes `todo!("step NN: ...")`
+//!   ([`super::markers`]); a marker outside `steps/NN-name/` is an error;
+//! - directories named `grading/` stay out: the hidden grading tests live in
+//!   `steps/NN-name/grading/`, and no step's `Cargo.toml` names them (a grader includes them by
+//!   path, as the catalogue includes the public checks);
+//! - directories named `target/`, the files the workspace's `.gitignore` ignores, and insta's
+//!   pending snapshots (`*.snap.new`, `*.pending-snap`) stay out;
+//! - a snapshot (`*.snap`) under `steps/` is an error: it would hold a solution's output byte for
+//!   byte (trax-sim's own snapshots hold the simulator's report, not a solution, and go in);
+//! - a `path = "..."` in a released `Cargo.toml` that points at something left out is an error
+//!   naming the manifest's line, since the release would not build.
+//!
+//! Last, no piece of a removed solution may be in any released file: three of its lines in a
+//! row, trivial lines aside ([`is_trivial`], [`LEAK_RUN`] says why not one), or the whole of a
+//! solution of one or two lines; in comments and other text files a line quoted anywhere in a
+//! line counts. A solution copied into a doc comment, another step or a test is an error naming
+//! both places.
+//!
+//! Whether the release *compiles* is known only by building it: `--check` runs `cargo build
+//! --locked --offline` in the temporary directory and writes nothing if it fails. The release
+//! gate builds every release it checks; `trax release` without `--check` leaves that to it.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Component, Path, PathBuf};
+use std::process::Command;
+
+use super::markers::{self, Block};
+use crate::error::{Error, Result};
+
+/// The top-level entries of the workspace that go into a release (those that exist).
+pub const RELEASED: &[&str] = &[
+    ".gitignore",
+    "ARCHITECTURE.md",
+    "Cargo.lock",
+    "Cargo.toml",
+    "configs",
+    "examples",
+    "rustfmt.toml",
+    "scenes",
+    "src",
+    "steps",
+    "testkit",
+    "trax-sim",
+];
+
+/// The file a release carries at its top, which `--force` looks for before it replaces a
+/// directory: only a release is ever replaced.
+pub const STAMP: &str = ".trax-release";
+
+/// The student README's template: `{{STEPS}}` becomes the table of steps, `{{TASKS}}` what
+/// each step asks, `{{KEPT}}` a sentence on the solutions handed out with `--through`, and
+/// `{{RUST_VERSION}}` the workspace's `rust-version`.
+pub const README_TEMPLATE: &str = include_str!("student-readme.md");
+
+/// `trax release`'s flags.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ReleaseArgs {
+    /// Write the student workspace to DIR (which must not exist, or be empty)
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Keep the solutions of steps 1 to N (handed out after their deadlines)
+    #[arg(long, value_name = "N")]
+    pub through: Option<u32>,
+    /// Replace DIR if it holds an earlier release (a directory `trax release` wrote)
+    #[arg(long)]
+    pub force: bool,
+    /// Build the release (`cargo build --locked --offline`) before putting it at DIR; nothing
+    /// is written if it does not build. $CARGO_TARGET_DIR, if set, is the build's target
+    /// directory, otherwise a temporary one beside DIR
+    #[arg(long)]
+    pub check: bool,
+    /// The course workspace to release (default: the one the current directory is in)
+    #[arg(long, value_name = "DIR")]
+    pub workspace: Option<PathBuf>,
+}
+
+/// A step of the course, as the release describes it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Step {
+    pub number: u32,
+    /// `steps/04-hemisphere-sampling`.
+    pub dir: PathBuf,
+    /// The crate's name, for `cargo test -p`.
+    pub package: String,
+    /// The first line of the lesson (`src/lib.rs`'s first `//!` line).
+    pub title: String,
+}
+
+/// A solution block and where it is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Solution {
+    /// Relative to the workspace (and to the release).
+    pub file: PathBuf,
+    pub step: u32,
+    pub block: Block,
+    /// The block's lines, markers left out.
+    pub lines: Vec<String>,
+    /// The first sentence of the function's doc comment ([`markers::doc_summary`]).
+    pub doc: String,
+    /// Where the `todo!` is in the released file (1-based), for a removed block.
+    pub todo_line: Option<usize>,
+}
+
+/// A file of the release.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct File {
+    pub contents: Vec<u8>,
+    pub executable: bool,
+}
+
+/// Everything a release holds, settled before anything is written.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub workspace: PathBuf,
+    /// Solutions of steps `1..=through` are kept (0: none).
+    pub through: u32,
+    /// Relative path to contents.
+    pub files: BTreeMap<PathBuf, File>,
+    pub steps: Vec<Step>,
+    /// The blocks replaced by `todo!()`.
+    pub removed: Vec<Solution>,
+    /// The blocks of steps `1..=through`, kept.
+    pub kept: Vec<Solution>,
+    /// What stayed out, for the summary: top-level entries and paths inside released ones.
+    pub left_out: Vec<String>,
+    /// Workspace members the release does not hold (their packages pruned from the lock).
+    pub dropped_members: Vec<String>,
+}
+
+impl Plan {
+    /// The release's size in bytes.
+    pub fn bytes(&self) -> u64 {
+        self.files.values().map(|f| f.contents.len() as u64).sum()
+    }
+
+    /// A file's text, if the release holds it.
+    pub fn text(&self, path: impl AsRef<Path>) -> Option<&str> {
+        self.files.get(path.as_ref()).and_then(|f| std::str::from_utf8(&f.contents).ok())
+    }
+}
+
+/// `trax release`: plans the release, writes it, and returns the summary to print.
+pub fn run(args: &ReleaseArgs) -> Result<String> {
+    let workspace = match &args.workspace {
+        Some(dir) => dir.clone(),
+        None => {
+            find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
+        }
+    };
+    let plan = plan(&workspace, args.through)?;
+    let target_dir = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from);
+    write(&plan, &args.out, &WriteOptions { force: args.force, check: args.check, target_dir })?;
+    Ok(summary(&plan, &args.out))
+}
+
+/// The course workspace `dir` is in: the nearest directory, `dir` or above, with a `Cargo.toml`
+/// that declares a workspace and a `steps/` directory.
+pub fn find_workspace(dir: &Path) -> Result<PathBuf> {
+    for d in dir.ancestors() {
+        let manifest = d.join("Cargo.toml");
+        if d.join("steps").is_dir() && fs::read_to_string(&manifest).is_ok_and(|m| m.contains("[workspace]")) {
+            return Ok(d.to_path_buf());
+        }
+    }
+    Err(Error::usage(format!(
+        "{} is not inside the course's workspace (a Cargo.toml with [workspace] beside steps/); give it with --workspace",
+        dir.display()
+    )))
+}
+
+// ---------------------------------------------------------------------------------------------
+// The plan.
+
+/// Reads `workspace` and settles the release: every file's contents, the blocks replaced and
+/// kept, what stays out. Every error found is reported, one `file:line: message` a line.
+pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
+    if !workspace.join("Cargo.toml").is_file() || !workspace.join("steps").is_dir() {
+        return Err(Error::usage(format!(
+            "{}: not a course workspace (no Cargo.toml or no steps/)",
+            workspace.display()
+        )));
+    }
+    let ignored = Ignore::read(workspace);
+    let mut files = BTreeMap::new();
+    let mut left_out = Vec::new();
+    let mut errors = Vec::new();
+
+    let mut top: Vec<_> = read_dir_sorted(workspace)?;
+    top.retain(|name| {
+        let keep = RELEASED.contains(&name.as_str());
+        if !keep {
+            let dir = workspace.join(name).is_dir();
+            left_out.push(if dir { format!("{name}/") } else { name.clone() });
+        }
+        keep
+    });
+    for name in &top {
+        collect(workspace, Path::new(name), &ignored, &mut files, &mut left_out, &mut errors)?;
+    }
+
+    let steps = find_steps(workspace, &files)?;
+    let last = steps.iter().map(|s| s.number).max().unwrap_or(0);
+    let through = match through {
+        Some(n) if n > last => {
+            return Err(Error::usage(format!("--through {n}: the course has steps 1 to {last}")));
+        }
+        Some(n) => n,
+        None => 0,
+    };
+
+    // the solution blocks
+    let mut removed = Vec::new();
+    let mut kept = Vec::new();
+    let rust_files: Vec<PathBuf> = files.keys().filter(|p| p.extension().is_some_and(|e| e == "rs")).cloned().collect();
+    for path in rust_files {
+        let file = files.get_mut(&path).expect("listed");
+        let Ok(source) = std::str::from_utf8(&file.contents) else {
+            errors.push(format!("{}: not UTF-8", path.display()));
+            continue;
+        };
+        let blocks = match markers::find_blocks(&path, source) {
+            Ok(blocks) => blocks,
+            Err(e) => {
+                errors.push(e.to_string());
+                continue;
+            }
+        };
+        if blocks.is_empty() {
+            continue;
+        }
+        let Some(step) = step_of(&path) else {
+            for b in &blocks {
+                errors.push(format!(
+                    "{}:{}: a solution block outside a step's crate (steps/NN-name/): solutions belong to a step",
+                    path.display(),
+                    b.begin
+                ));
+            }
+            continue;
+        };
+        let solution = |b: &Block, todo_line| Solution {
+            file: path.clone(),
+            step,
+            block: b.clone(),
+            doc: markers::doc_summary(source, b.fn_line),
+            lines: markers::block_lines(source, b).into_iter().map(String::from).collect(),
+            todo_line,
+        };
+        if step <= through {
+            kept.extend(blocks.iter().map(|b| solution(b, None)));
+            continue;
+        }
+        let with_steps: Vec<(&Block, u32)> = blocks.iter().map(|b| (b, step)).collect();
+        let replaced = markers::replace_blocks(source, &with_steps);
+        // the imports only the solutions used, allowed to be unused until the student's code uses them
+        let solutions_text: String =
+            blocks.iter().flat_map(|b| markers::block_lines(source, b)).collect::<Vec<_>>().join("\n");
+        let allow = markers::imports_for_solutions(&replaced, &solutions_text);
+        let released = allow_unused(&replaced, &allow);
+        // where each todo! landed: blocks are in order, each shifts the later ones, and so
+        // does each allow line above it
+        let mut shift: isize = 0;
+        for b in &blocks {
+            let replacement = b.replacement(step, "\n").lines().count() as isize;
+            let todo_line = (b.begin as isize + shift) as usize + replacement as usize - 1;
+            let todo_line = todo_line + allow.iter().filter(|&&l| l < todo_line).count();
+            removed.push(solution(b, Some(todo_line)));
+            shift += replacement - (b.end - b.begin + 1) as isize;
+        }
+        file.contents = released.into_bytes();
+    }
+
+    // the manifests and the lock
+    let mut dropped_members = Vec::new();
+    if let Some(manifest) =
+        files.get(Path::new("Cargo.toml")).map(|f| String::from_utf8_lossy(&f.contents).into_owned())
+    {
+        match reduce_members(&manifest, &files) {
+            Ok((text, dropped)) => {
+                files.insert("Cargo.toml".into(), File { contents: text.into_bytes(), executable: false });
+                dropped_members = dropped;
+            }
+            Err(e) => errors.push(format!("Cargo.toml:{e}")),
+        }
+    }
+    for (path, file) in &files {
+        if path.file_name().is_some_and(|n| n == "Cargo.toml") {
+            errors.extend(check_paths(path, &String::from_utf8_lossy(&file.contents), &files));
+        }
+    }
+    if let Some(lock) = files.get(Path::new("Cargo.lock")) {
+        let mut dropped_packages = BTreeSet::new();
+        for member in &dropped_members {
+            if let Some(name) =
+                fs::read_to_string(workspace.join(member).join("Cargo.toml")).ok().and_then(|m| package_name(&m))
+            {
+                dropped_packages.insert(name);
+            }
+        }
+        let pruned = prune_lock(&String::from_utf8_lossy(&lock.contents), &dropped_packages);
+        files.insert("Cargo.lock".into(), File { contents: pruned.into_bytes(), executable: false });
+    }
+
+    let mut plan =
+        Plan { workspace: workspace.to_path_buf(), through, files, steps, removed, kept, left_out, dropped_members };
+    let readme = student_readme(&plan);
+    plan.files.insert("README.md".into(), File { contents: readme.into_bytes(), executable: false });
+    let stamp = match plan.through {
+        0 => "A student release of the course, written by `trax release`: every step's solutions are todo!().\n"
+            .to_string(),
+        n => format!(
+            "A student release of the course, written by `trax release --through {n}`: the solutions of steps 1 to {n} are in it, the later ones are todo!().\n"
+        ),
+    };
+    plan.files.insert(STAMP.into(), File { contents: stamp.into_bytes(), executable: false });
+    errors.extend(leaks(&plan));
+    if !errors.is_empty() {
+        return Err(Error::input(format!(
+            "{}\nnothing was written ({} problem{})",
+            errors.join("\nerror: "),
+            errors.len(),
+            if errors.len() == 1 { "" } else { "s" }
+        )));
+    }
+    Ok(plan)
+}
+
+/// What an `#[allow(unused_imports)]` above an import says.
+pub const ALLOW_IMPORT: &str =
+    "#[allow(unused_imports)] // what you write will use these; delete this line once it does";
+
+/// `source` with [`ALLOW_IMPORT`] above each of the given lines (1-based), indented as it.
+fn allow_unused(source: &str, lines: &[usize]) -> String {
+    let mut out = String::with_capacity(source.len());
+    for (k, line) in source.split_inclusive('\n').enumerate() {
+        if lines.contains(&(k + 1)) {
+            let indent = &line[..line.len() - line.trim_start().len()];
+            let newline = if line.ends_with("\r\n") { "\r\n" } else { "\n" };
+            out += &format!("{indent}{ALLOW_IMPORT}{newline}");
+        }
+        out += line;
+    }
+    out
+}
+
+fn read_dir_sorted(dir: &Path) -> Result<Vec<String>> {
+    let entries = fs::read_dir(dir).map_err(|e| Error::input(format!("{}: {e}", dir.display())))?;
+    let mut names = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::input(format!("{}: {e}", dir.display())))?;
+        names.push(entry.file_name().to_string_lossy().into_owned());
+    }
+    names.sort();
+    Ok(names)
+}
+
+/// Adds `rel` (a file or a directory, relative to `root`) to `files`, leaving out what a
+/// release never holds.
+fn collect(
+    root: &Path,
+    rel: &Path,
+    ignored: &Ignore,
+    files: &mut BTreeMap<PathBuf, File>,
+    left_out: &mut Vec<String>,
+    errors: &mut Vec<String>,
+) -> Result<()> {
+    let path = root.join(rel);
+    let meta = fs::metadata(&path).map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+    let name = rel.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    if ignored.matches(rel) {
+        return Ok(());
+    }
+    if meta.is_dir() {
+        if rel.components().count() > 1 && (name == "target" || name == "grading") {
+            left_out.push(format!("{}/", slash(rel)));
+            return Ok(());
+        }
+        for child in read_dir_sorted(&path)? {
+            collect(root, &rel.join(child), ignored, files, left_out, errors)?;
+        }
+        return Ok(());
+    }
+    if name.ends_with(".snap.new") || name.ends_with(".pending-snap") {
+        return Ok(());
+    }
+    if name.ends_with(".snap") && rel.starts_with("steps") {
+        errors.push(format!(
+            "{}: a snapshot under steps/ holds a solution's output byte for byte; snapshots are the instructor's (tests/snapshots/)",
+            slash(rel)
+        ));
+        return Ok(());
+    }
+    let contents = fs::read(&path).map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+    files.insert(rel.to_path_buf(), File { contents, executable: is_executable(&meta) });
+    Ok(())
+}
+
+#[cfg(unix)]
+fn is_executable(meta: &fs::Metadata) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    meta.permissions().mode() & 0o111 != 0
+}
+
+#[cfg(not(unix))]
+fn is_executable(_meta: &fs::Metadata) -> bool {
+    false
+}
+
+/// A path with `/` between its components, as the messages show paths.
+fn slash(path: &Path) -> String {
+    path.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
+}
+
+/// The workspace's `.gitignore`, read simply: a pattern with a leading `/` names a path from
+/// the top, any other a file or directory name anywhere; `*` stands for any characters.
+struct Ignore {
+    patterns: Vec<String>,
+}
+
+impl Ignore {
+    fn read(workspace: &Path) -> Ignore {
+        let text = fs::read_to_string(workspace.join(".gitignore")).unwrap_or_default();
+        let patterns = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#') && !l.starts_with('!'))
+            .map(|l| l.trim_end_matches('/').to_string())
+            .collect();
+        Ignore { patterns }
+    }
+
+    fn matches(&self, rel: &Path) -> bool {
+        let path = slash(rel);
+        let name = rel.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        self.patterns.iter().any(|p| match p.strip_prefix('/') {
+            Some(anchored) => glob(anchored, &path),
+            None => glob(p, &name),
+        })
+    }
+}
+
+/// `text` matches `pattern`, in which `*` stands for any characters.
+fn glob(pattern: &str, text: &str) -> bool {
+    match pattern.split_once('*') {
+        None => pattern == text,
+        Some((head, tail)) => text
+            .strip_prefix(head)
+            .is_some_and(|rest| (0..=rest.len()).filter(|&k| rest.is_char_boundary(k)).any(|k| glob(tail, &rest[k..]))),
+    }
+}
+
+/// The step a released path belongs to: the number of `steps/NN-name/`.
+pub fn step_of(path: &Path) -> Option<u32> {
+    let mut parts = path.components();
+    if parts.next()?.as_os_str() != "steps" {
+        return None;
+    }
+    let dir = parts.next()?.as_os_str().to_str()?;
+    let (number, name) = dir.split_once('-')?;
+    if name.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    number.parse().ok()
+}
+
+/// The steps: each `steps/NN-name/` with a `Cargo.toml`, in order.
+fn find_steps(workspace: &Path, files: &BTreeMap<PathBuf, File>) -> Result<Vec<Step>> {
+    let mut steps = Vec::new();
+    for name in read_dir_sorted(&workspace.join("steps"))? {
+        let dir = Path::new("steps").join(&name);
+        let Some(number) = step_of(&dir.join("x")) else { continue };
+        let Some(manifest) = files.get(&dir.join("Cargo.toml")) else { continue };
+        let package = package_name(&String::from_utf8_lossy(&manifest.contents)).unwrap_or_else(|| name.clone());
+        let title = files
+            .get(&dir.join("src").join("lib.rs"))
+            .and_then(|f| {
+                String::from_utf8_lossy(&f.contents)
+                    .lines()
+                    .find_map(|l| l.strip_prefix("//!").map(str::trim).filter(|l| !l.is_empty()).map(String::from))
+            })
+            .unwrap_or_default();
+        steps.push(Step { number, dir, package, title });
+    }
+    Ok(steps)
+}
+
+/// The `name = "..."` of a manifest's `[package]` section.
+pub fn package_name(manifest: &str) -> Option<String> {
+    let mut in_package = false;
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_package = line == "[package]";
+        } else if in_package
+            && let Some(value) = line.strip_prefix("name").map(str::trim_start)
+            && let Some(value) = value.strip_prefix('=')
+        {
+            return Some(value.trim().trim_matches('"').to_string());
+        }
+    }
+    None
+}
+
+/// Whether the release holds `path` (relative), as a file or as a directory of files.
+fn holds(files: &BTreeMap<PathBuf, File>, path: &Path) -> bool {
+    files.contains_key(path) || files.range(path.to_path_buf()..).next().is_some_and(|(p, _)| p.starts_with(path))
+}
+
+/// The root manifest with its `[workspace] members` reduced to what the release holds, and the
+/// members dropped. The error is `line: message`.
+fn reduce_members(
+    manifest: &str,
+    files: &BTreeMap<PathBuf, File>,
+) -> std::result::Result<(String, Vec<String>), String> {
+    let mut section = String::new();
+    let mut offset = 0;
+    for (number, line) in manifest.split_inclusive('\n').enumerate() {
+        let trimmed = line.trim();
+        if trimmed.starts_with('[') {
+            section = trimmed.to_string();
+        }
+        if section == "[workspace]" && trimmed.starts_with("members") && trimmed[7..].trim_start().starts_with('=') {
+            let start = offset + line.find('[').ok_or(format!("{}: members is not a list", number + 1))?;
+            let len = manifest[start..].find(']').ok_or(format!("{}: members has no closing ]", number + 1))?;
+            let list = &manifest[start + 1..start + len];
+            let members: Vec<String> =
+                list.split(',').map(|m| m.trim().trim_matches('"').to_string()).filter(|m| !m.is_empty()).collect();
+            let (kept, dropped): (Vec<String>, Vec<String>) = members.into_iter().partition(|m| {
+                let dir = m.split_once('*').map_or(m.as_str(), |(head, _)| head).trim_end_matches('/');
+                holds(files, Path::new(dir))
+            });
+            let list = kept.iter().map(|m| format!("\"{m}\"")).collect::<Vec<_>>().join(", ");
+            let text = format!("{}[{list}]{}", &manifest[..start], &manifest[start + len + 1..]);
+            return Ok((text, dropped));
+        }
+        offset += line.len();
+    }
+    Ok((manifest.to_string(), Vec::new()))
+}
+
+/// Errors for the `path = "..."` entries of a released manifest that point at something the
+/// release does not hold.
+fn check_paths(manifest_path: &Path, manifest: &str, files: &BTreeMap<PathBuf, File>) -> Vec<String> {
+    let dir = manifest_path.parent().unwrap_or(Path::new(""));
+    let mut errors = Vec::new();
+    for (number, line) in manifest.lines().enumerate() {
+        // `path = "..."` alone on its line, or as a key of an inline table
+        for piece in line.split([',', '{']) {
+            let Some(value) = piece.trim_start().strip_prefix("path").map(str::trim_start) else { continue };
+            let Some(value) = value.strip_prefix('=').map(str::trim_start).and_then(|v| v.strip_prefix('"')) else {
+                continue;
+            };
+            let Some(end) = value.find('"') else { continue };
+            let target = normalise(&dir.join(&value[..end]));
+            if !holds(files, &target) {
+                errors.push(format!(
+                    "{}:{}: path \"{}\" points at {}, which the release leaves out",
+                    slash(manifest_path),
+                    number + 1,
+                    &value[..end],
+                    slash(&target)
+                ));
+            }
+        }
+    }
+    errors
+}
+
+/// `a/b/../c` as `a/c` (no file system access).
+fn normalise(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `Cargo.lock` without the packages `dropped` and whatever only they needed: the packages kept
+/// are those reachable from the remaining workspace packages (the entries without a `source`),
+/// which is what Cargo writes for the reduced workspace.
+pub fn prune_lock(lock: &str, dropped: &BTreeSet<String>) -> String {
+    if dropped.is_empty() {
+        return lock.to_string();
+    }
+    // the header, then one chunk a [[package]]
+    let mut chunks: Vec<String> = vec![String::new()];
+    for line in lock.split_inclusive('\n') {
+        if line.trim_end() == "[[package]]" {
+            chunks.push(String::new());
+        }
+        chunks.last_mut().expect("one chunk at least").push_str(line);
+    }
+    struct Pkg {
+        name: String,
+        version: String,
+        local: bool,
+        deps: Vec<String>,
+    }
+    let field = |chunk: &str, key: &str| {
+        chunk.lines().find_map(|l| {
+            l.strip_prefix(key)
+                .and_then(|r| r.trim_start().strip_prefix('='))
+                .map(|v| v.trim().trim_matches('"').to_string())
+        })
+    };
+    let packages: Vec<Pkg> = chunks[1..]
+        .iter()
+        .map(|c| {
+            let deps = match c.find("dependencies = [") {
+                Some(k) => {
+                    let list = &c[k + 16..];
+                    let list = &list[..list.find(']').unwrap_or(list.len())];
+                    list.split(',').map(|d| d.trim().trim_matches('"').to_string()).filter(|d| !d.is_empty()).collect()
+                }
+                None => Vec::new(),
+            };
+            Pkg {
+                name: field(c, "name").unwrap_or_default(),
+                version: field(c, "version").unwrap_or_default(),
+                local: field(c, "source").is_none(),
+                deps,
+            }
+        })
+        .collect();
+    // a dependency is "name", "name version" or "name version (source)"
+    let find = |dep: &str| -> Vec<usize> {
+        let mut parts = dep.split_whitespace();
+        let name = parts.next().unwrap_or("");
+        let version = parts.next();
+        (0..packages.len())
+            .filter(|&k| packages[k].name == name && version.is_none_or(|v| packages[k].version == v))
+            .collect()
+    };
+    let mut reached = vec![false; packages.len()];
+    let mut todo: Vec<usize> =
+        (0..packages.len()).filter(|&k| packages[k].local && !dropped.contains(&packages[k].name)).collect();
+    while let Some(k) = todo.pop() {
+        if reached[k] {
+            continue;
+        }
+        reached[k] = true;
+        for dep in &packages[k].deps {
+            todo.extend(find(dep));
+        }
+    }
+    let mut out = chunks[0].clone();
+    for (k, chunk) in chunks[1..].iter().enumerate() {
+        if reached[k] {
+            out.push_str(chunk);
+        }
+    }
+    // the last chunk kept may have lost the blank line after it, or keep one too many
+    let trimmed = out.trim_end_matches('\n').len();
+    out.truncate(trimmed);
+    out.push('\n');
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// Solutions that would leak.
+
+/// Words that say nothing of a solution on their own.
+const KEYWORDS: &[&str] = &[
+    "_", "as", "break", "const", "continue", "crate", "else", "enum", "Err", "false", "fn", "for", "if", "impl", "in",
+    "let", "loop", "match", "mod", "move", "mut", "None", "Ok", "pub", "ref", "return", "self", "Self", "Some",
+    "static", "struct", "super", "true", "type", "use", "where", "while",
+];
+
+/// Whether a line of a solution is too plain to give anything away: once keywords and
+/// punctuation are set aside, at most one word or number is left (`}`, `} else {`, `loop {`,
+/// `break;`, `result`, `return Vec3::ZERO;`, `for _ in 0..n {`, `Some(x)`).
+pub fn is_trivial(line: &str) -> bool {
+    line.split(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':' || c == '.'))
+        .map(|w| w.trim_matches([':', '.']))
+        .filter(|w| !w.is_empty() && !KEYWORDS.contains(w))
+        .count()
+        <= 1
+}
+
+/// A line with its blanks at both ends dropped and each run of blanks inside made one space.
+pub fn normalise_line(line: &str) -> String {
+    line.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// How many consecutive lines of a solution, trivial ones aside, make a leak when a released
+/// file has them in a row: 3, or all of them for a shorter solution.
+///
+/// Not one line: a kernel's given code and the tests use the course's functions the way the
+/// solutions do, so single lines like `let ray = ctx.camera().make_ray(x, y);` or `let n =
+/// facing_normal(hit, ray);` are shared with them, and step 01's given `direct_light` opens with
+/// the same two lines as step 05's `direct_light_one` (its point light half). Three lines in a
+/// row are a piece of the solution itself. A solution of one or two lines leaks whole.
+pub const LEAK_RUN: usize = 3;
+
+/// A released line matches a solution's line when they are equal, blanks aside, or, in a
+/// comment or a file that is not Rust, when it holds the solution's line (a line of 16
+/// characters or more) anywhere: a solution quoted in a doc comment or a README.
+const QUOTED_MIN: usize = 16;
+
+/// An error for each released file that holds a run of a removed solution's lines
+/// ([`LEAK_RUN`]), naming the file's line and the solution's. Lines of kept solutions (with
+/// `--through`) are not searched: a step handed out may share lines with a later one.
+fn leaks(plan: &Plan) -> Vec<String> {
+    // each removed solution's non-trivial lines, with their line in the source
+    let solutions: Vec<(&Solution, Vec<(String, usize)>)> = plan
+        .removed
+        .iter()
+        .map(|s| {
+            let lines = s
+                .lines
+                .iter()
+                .enumerate()
+                .map(|(k, l)| (normalise_line(l), s.block.begin + 1 + k))
+                .filter(|(l, _)| !l.is_empty() && !is_trivial(l))
+                .collect();
+            (s, lines)
+        })
+        .filter(|(_, lines): &(_, Vec<_>)| !lines.is_empty())
+        .collect();
+    let mut by_line: HashMap<&str, Vec<(usize, usize)>> = HashMap::new();
+    for (k, (_, lines)) in solutions.iter().enumerate() {
+        for (i, (line, _)) in lines.iter().enumerate() {
+            by_line.entry(line.as_str()).or_default().push((k, i));
+        }
+    }
+    let long: Vec<(usize, usize, &str)> = solutions
+        .iter()
+        .enumerate()
+        .flat_map(|(k, (_, lines))| lines.iter().enumerate().map(move |(i, (l, _))| (k, i, l.as_str())))
+        .filter(|(_, _, l)| l.chars().count() >= QUOTED_MIN)
+        .collect();
+
+    let mut errors = Vec::new();
+    for (path, file) in &plan.files {
+        let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
+        let rust = path.extension().is_some_and(|e| e == "rs");
+        let kept: Vec<(usize, usize)> =
+            plan.kept.iter().filter(|s| &s.file == path).map(|s| (s.block.begin, s.block.end)).collect();
+        // the file's non-trivial lines, outside kept solutions, with their numbers
+        let lines: Vec<(String, usize)> = text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| (normalise_line(l), k + 1))
+            .filter(|(l, n)| !l.is_empty() && !is_trivial(l) && !kept.iter().any(|&(b, e)| (b..=e).contains(n)))
+            .collect();
+        let matches = |j: usize| -> Vec<(usize, usize)> {
+            let line = &lines[j].0;
+            let mut found = by_line.get(line.as_str()).cloned().unwrap_or_default();
+            if !rust || line.starts_with("//") {
+                found.extend(long.iter().filter(|(_, _, s)| line.contains(s)).map(|&(k, i, _)| (k, i)));
+            }
+            found
+        };
+        let mut reported = BTreeSet::new();
+        for j in 0..lines.len() {
+            for (k, i) in matches(j) {
+                let (solution, slines) = &solutions[k];
+                let run = LEAK_RUN.min(slines.len());
+                if reported.contains(&k) || i + run > slines.len() || j + run > lines.len() {
+                    continue;
+                }
+                if (1..run).all(|d| matches(j + d).contains(&(k, i + d))) {
+                    reported.insert(k);
+                    errors.push(format!(
+                        "{}:{}: {} line{} of the solution of `{}` ({}:{}) in a row: `{}`",
+                        slash(path),
+                        lines[j].1,
+                        run,
+                        if run == 1 { "" } else { "s" },
+                        solution.block.function,
+                        slash(&solution.file),
+                        slines[i].1,
+                        text.lines().nth(lines[j].1 - 1).unwrap_or("").trim()
+                    ));
+                }
+            }
+        }
+    }
+    errors
+}
+
+// ---------------------------------------------------------------------------------------------
+// The student README.
+
+/// The student README: [`README_TEMPLATE`] with the steps, what each asks, and the solutions
+/// handed out.
+pub fn student_readme(plan: &Plan) -> String {
+    let mut steps = String::from("| Step | Crate | The lesson | Its tests |\n|---|---|---|---|\n");
+    for s in &plan.steps {
+        let _ = writeln!(
+            steps,
+            "| {:02} | `{}` | {} | `cargo test -p {}` |",
+            s.number,
+            slash(&s.dir),
+            lesson(&s.title),
+            s.package
+        );
+    }
+    let mut tasks = String::new();
+    for s in &plan.steps {
+        let removed: Vec<&Solution> = plan.removed.iter().filter(|r| r.step == s.number).collect();
+        let _ = writeln!(tasks, "### Step {:02}: {}\n", s.number, lesson(&s.title));
+        if s.number <= plan.through {
+            let _ = writeln!(tasks, "Handed out: this step's solutions are in the code.\n");
+            continue;
+        }
+        if removed.is_empty() {
+            let _ = writeln!(tasks, "Nothing to write: read the lesson and run its tests.\n");
+            continue;
+        }
+        for r in removed {
+            // the marker's text if it has one, else what the doc comment says the function does
+            let what = match (&r.block.task, r.doc.is_empty()) {
+                (None, false) => r.doc.clone(),
+                _ => r.block.task(),
+            };
+            let _ = writeln!(
+                tasks,
+                "- `{}` ({}:{}): {}",
+                r.block.function,
+                slash(&r.file),
+                r.todo_line.unwrap_or(r.block.begin),
+                what
+            );
+        }
+        tasks.push('\n');
+    }
+    let kept = match plan.through {
+        0 => "Every step's functions are yours to write.".to_string(),
+        1 => {
+            "Step 01's solutions are handed out: they are in the code; the later steps are yours to write.".to_string()
+        }
+        n => format!(
+            "The solutions of steps 01 to {n:02} are handed out: they are in the code; the later steps are yours to write."
+        ),
+    };
+    let rust_version = plan
+        .text("Cargo.toml")
+        .and_then(|m| m.lines().find_map(|l| l.trim().strip_prefix("rust-version")?.trim_start().strip_prefix('=')))
+        .map_or("1.88".to_string(), |v| v.trim().trim_matches('"').to_string());
+    README_TEMPLATE
+        .replace("{{RUST_VERSION}}", &rust_version)
+        .replace("{{STEPS}}", steps.trim_end())
+        .replace("{{TASKS}}", tasks.trim_end())
+        .replace("{{KEPT}}", &kept)
+}
+
+/// A lesson's title without its "Step NN: " and its final full stop.
+fn lesson(title: &str) -> String {
+    let t = title.split_once(": ").filter(|(head, _)| head.starts_with("Step")).map_or(title, |(_, rest)| rest);
+    t.trim_end_matches('.').to_string()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+
+/// How [`write()`] puts the release in place.
+#[derive(Clone, Debug, Default)]
+pub struct WriteOptions {
+    /// Replace `out` if it is an earlier release (it holds [`STAMP`]).
+    pub force: bool,
+    /// Build the release before putting it in place.
+    pub check: bool,
+    /// The target directory of that build; by default a temporary one beside `out`, removed
+    /// after the build.
+    pub target_dir: Option<PathBuf>,
+}
+
+/// Writes `plan` to `out`: into a temporary directory beside it, built there with `--check`,
+/// then renamed to `out`. `out` must not exist, or be an empty directory, or, with
+/// [`WriteOptions::force`], an earlier release. On any error nothing is left behind.
+pub fn write(plan: &Plan, out: &Path, options: &WriteOptions) -> Result<()> {
+    let out = std::path::absolute(out).map_err(|e| Error::usage(format!("{}: {e}", out.display())))?;
+    let name = out.file_name().ok_or_else(|| Error::usage(format!("--out {}: names no directory", out.display())))?;
+    let parent = out.parent().ok_or_else(|| Error::usage(format!("--out {}: names no directory", out.display())))?;
+    if !parent.is_dir() {
+        return Err(Error::usage(format!("--out {}: {} is not a directory", out.display(), parent.display())));
+    }
+    check_place(&plan.workspace, &out)?;
+    let replace = match fs::read_dir(&out).map(|mut entries| entries.next().is_none()) {
+        Ok(true) => Replace::Empty,
+        Ok(false) if options.force && out.join(STAMP).is_file() => Replace::Release,
+        Ok(_) if options.force => {
+            return Err(Error::usage(format!(
+                "--out {}: the directory is not empty and is no release (it has no {STAMP}); --force replaces only an earlier release",
+                out.display()
+            )));
+        }
+        Ok(_) => {
+            return Err(Error::usage(format!(
+                "--out {}: the directory is not empty (--force replaces an earlier release)",
+                out.display()
+            )));
+        }
+        Err(_) if out.exists() => {
+            return Err(Error::usage(format!("--out {}: exists and is not a directory", out.display())));
+        }
+        Err(_) => Replace::Nothing,
+    };
+    let name = name.to_string_lossy();
+    let pid = std::process::id();
+    let staging = parent.join(format!(".{name}.release-{pid}"));
+    let result = stage(plan, &staging, options, parent, &name)
+        .and_then(|()| put_in_place(&staging, &out, replace, parent, &name));
+    if result.is_err() {
+        let _ = fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+#[derive(Clone, Copy)]
+enum Replace {
+    Nothing,
+    Empty,
+    Release,
+}
+
+/// Refuses an `out` that is the workspace, holds it, or lies inside a part of it that is
+/// released (the release would copy itself).
+fn check_place(workspace: &Path, out: &Path) -> Result<()> {
+    let workspace = fs::canonicalize(workspace).map_err(|e| Error::input(format!("{}: {e}", workspace.display())))?;
+    // the nearest existing ancestor, canonical, and the rest as given
+    let mut existing = out.to_path_buf();
+    let mut rest = Vec::new();
+    while !existing.exists() {
+        rest.push(existing.file_name().map(|n| n.to_os_string()).unwrap_or_default());
+        if !existing.pop() {
+            break;
+        }
+    }
+    let mut out_abs = fs::canonicalize(&existing).unwrap_or(existing);
+    out_abs.extend(rest.iter().rev());
+    if workspace.starts_with(&out_abs) {
+        return Err(Error::usage(format!("--out {}: holds the workspace itself", out.display())));
+    }
+    if let Ok(inside) = out_abs.strip_prefix(&workspace)
+        && let Some(top) = inside.components().next()
+        && RELEASED.contains(&top.as_os_str().to_string_lossy().as_ref())
+    {
+        return Err(Error::usage(format!(
+            "--out {}: inside the workspace's {}, which the release copies",
+            out.display(),
+            top.as_os_str().to_string_lossy()
+        )));
+    }
+    Ok(())
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::failed(format!("{}: {e}", path.display()))
+}
+
+fn stage(plan: &Plan, staging: &Path, options: &WriteOptions, parent: &Path, name: &str) -> Result<()> {
+    if staging.exists() {
+        fs::remove_dir_all(staging).map_err(io(staging))?;
+    }
+    fs::create_dir(staging).map_err(io(staging))?;
+    for (rel, file) in &plan.files {
+        let path = staging.join(rel);
+        if let Some(dir) = path.parent() {
+            fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        fs::write(&path, &file.contents).map_err(io(&path))?;
+        #[cfg(unix)]
+        if file.executable {
+            use std::os::unix::fs::PermissionsExt;
+            fs::set_permissions(&path, fs::Permissions::from_mode(0o755)).map_err(io(&path))?;
+        }
+    }
+    if options.check {
+        build(staging, options.target_dir.as_deref(), parent, name)?;
+    }
+    Ok(())
+}
+
+/// `cargo build --locked --offline` in the staged release. The compiler's errors, one line each
+/// (`--message-format short`: `file:line:column: error...`, paths from the release's top), make
+/// the error's message; the files' lines are the released files'.
+fn build(staging: &Path, target_dir: Option<&Path>, parent: &Path, name: &str) -> Result<()> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let own_target = target_dir.is_none();
+    let target = match target_dir {
+        Some(dir) => dir.to_path_buf(),
+        None => parent.join(format!(".{name}.release-target-{}", std::process::id())),
+    };
+    eprintln!("checking the release: cargo build --locked --offline (a few minutes for a full build)");
+    let output = Command::new(&cargo)
+        .args(["build", "--locked", "--offline", "--message-format", "short"])
+        .current_dir(staging)
+        .env("CARGO_TARGET_DIR", &target)
+        .output();
+    if own_target {
+        let _ = fs::remove_dir_all(&target);
+    }
+    match output {
+        Ok(o) if o.status.success() => Ok(()),
+        Ok(o) => {
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            let errors: Vec<&str> =
+                stderr.lines().filter(|l| l.contains(": error") || l.starts_with("error: failed")).collect();
+            let shown = if errors.is_empty() {
+                stderr.lines().rev().take(20).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>()
+            } else {
+                errors
+            };
+            Err(Error::failed(format!(
+                "the release does not build (cargo build --locked --offline: {}):\n{}\nnothing was written",
+                o.status,
+                shown.join("\n")
+            )))
+        }
+        Err(e) => Err(Error::failed(format!("could not run {}: {e}; nothing was written", cargo.to_string_lossy()))),
+    }
+}
+
+fn put_in_place(staging: &Path, out: &Path, replace: Replace, parent: &Path, name: &str) -> Result<()> {
+    match replace {
+        Replace::Nothing => fs::rename(staging, out).map_err(io(out)),
+        Replace::Empty => {
+            fs::remove_dir(out).map_err(io(out))?;
+            fs::rename(staging, out).map_err(io(out))
+        }
+        Replace::Release => {
+            let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+            fs::rename(out, &old).map_err(io(out))?;
+            if let Err(e) = fs::rename(staging, out) {
+                let _ = fs::rename(&old, out);
+                return Err(io(out)(e));
+            }
+            fs::remove_dir_all(&old).map_err(io(&old))
+        }
+    }
+}
+
+/// What `trax release` prints when it is done.
+pub fn summary(plan: &Plan, out: &Path) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Wrote {}: {} files, {:.1} MB, from {}",
+        out.display(),
+        plan.files.len(),
+        plan.bytes() as f64 / 1e6,
+        plan.workspace.display()
+    );
+    let per_step = |list: &[Solution]| {
+        let mut counts: BTreeMap<u32, usize> = BTreeMap::new();
+        for r in list {
+            *counts.entry(r.step).or_default() += 1;
+        }
+        counts.iter().map(|(step, n)| format!("step {step:02}: {n}")).collect::<Vec<_>>().join(", ")
+    };
+    let _ = writeln!(s, "  solutions replaced by todo!(): {} ({})", plan.removed.len(), per_step(&plan.removed));
+    if plan.through > 0 {
+        let _ = writeln!(
+            s,
+            "  solutions kept (--through {}): {} ({})",
+            plan.through,
+            plan.kept.len(),
+            per_step(&plan.kept)
+        );
+    }
+    let mut left_out = plan.left_out.clone();
+    for entry in left_out.iter_mut().filter(|e| *e == "README.md") {
+        entry.push_str(" (the student README replaces it)");
+    }
+    for member in &plan.dropped_members {
+        if let Some(entry) = left_out.iter_mut().find(|e| e.trim_end_matches('/') == member) {
+            entry.push_str(" (and its workspace membership)");
+        }
+    }
+    let _ = writeln!(s, "  left out: {}", left_out.join(", "));
+    let _ = writeln!(s, "  the student README is {}", out.join("README.md").display());
+    s
+}
