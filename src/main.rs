@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 use trax_course::error::{EXIT_INTERRUPTED, EXIT_STATUS_HELP, EXIT_SUCCESS, Result};
-use trax_course::{bench, kernels, render, tonemap_cmd};
+use trax_course::{bench, course, kernels, render, tonemap_cmd};
 
 /// The TRaX path-tracing course: run a step's kernel on the simulated TRaX machine.
 ///
@@ -34,6 +34,10 @@ enum Command {
     Tonemap(tonemap_cmd::ToneMapArgs),
     /// List the kernels `--step` accepts
     Steps,
+    /// Write the student workspace: every step's solutions replaced by todo!() (those of steps
+    /// 1 to N kept with --through N), the instructor's files left out
+    #[command(after_help = EXIT_STATUS_HELP)]
+    Release(course::release::ReleaseArgs),
 }
 
 /// Raised by the first Ctrl-C: the render stops after the current block and writes what its
@@ -76,6 +80,7 @@ fn run(command: Command) -> Result<()> {
             }
             println!("Wrote {} ({})", args.output.display(), tonemap_cmd::describe(&op));
         }
+        Command::Release(args) => print!("{}", course::release::run(&args)?),
         Command::Steps => {
             for e in kernels::all() {
                 let key = e.number.map_or(e.name.to_string(), |n| format!("{n:>2}  {}", e.name));

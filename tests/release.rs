@@ -968,3 +968,52 @@ fn the_released_lock_is_what_cargo_writes() {
     let after = fs::read_to_string(out.join("Cargo.lock")).unwrap();
     assert!(after == released(&plan, "Cargo.lock"), "cargo rewrote the released Cargo.lock");
 }
+
+// ---------------------------------------------------------------------------------------------
+// The command.
+
+fn trax(args: &[&str], dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_trax")).args(args).current_dir(dir).output().unwrap()
+}
+
+#[test]
+fn trax_release_writes_the_release_of_the_workspace_it_runs_in() {
+    let ws = workspace(STEP01);
+    let place = TempDir::new("cli");
+    let out = place.path().join("student");
+    let out_arg = out.to_str().unwrap();
+    // from a directory inside the workspace, without --workspace
+    let o = trax(&["release", "--out", out_arg], &ws.path().join("steps/01-one/src"));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.starts_with(&format!("Wrote {out_arg}: ")), "{stdout}");
+    assert!(stdout.contains("solutions replaced by todo!(): 3 (step 01: 3)"), "{stdout}");
+    assert!(out.join(LIB).is_file() && !out.join("catalogue").exists());
+
+    // again: the directory is not empty, a usage error (status 2), the release untouched
+    let o = trax(&["release", "--out", out_arg, "--workspace", ws.path().to_str().unwrap()], place.path());
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).starts_with(&format!("error: --out {out_arg}: the directory is not empty"))
+    );
+    assert!(out.join(LIB).is_file());
+
+    // a broken marker: status 1, one line an error, each naming the file and line
+    ws.write(LIB, "pub fn f() {\n    // END SOLUTION\n}\n\npub fn g() {\n    // BEGIN SOLUTION\n");
+    let other = place.path().join("other");
+    let o =
+        trax(&["release", "--out", other.to_str().unwrap(), "--workspace", ws.path().to_str().unwrap()], place.path());
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        stderr,
+        format!("error: {LIB}:2: END SOLUTION without a BEGIN SOLUTION\nnothing was written (1 problem)\n"),
+        "{stderr}"
+    );
+    assert!(!other.exists());
+
+    // outside any course workspace
+    let o = trax(&["release", "--out", other.to_str().unwrap()], place.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is not inside the course's workspace"));
+}
