@@ -11,15 +11,18 @@
 //!
 //! Only the top-level entries of [`RELEASED`]: `trax-sim/`, `testkit/`, `steps/`, `scenes/`,
 //! `configs/`, `src/` (the `trax` command; the front end calls the steps' functions, whose
-//! `todo!()` bodies compile), `examples/`, `Cargo.toml` (its workspace members reduced to what
-//! the release holds), `Cargo.lock` (the removed members' entries pruned, as Cargo itself would
-//! prune them), `rustfmt.toml`, `.gitignore` and `ARCHITECTURE.md`; then a student `README.md`
+//! `todo!()` bodies compile), `examples/`, `workspace-hack/` (the features shared dependencies
+//! are built with, so that one step's build reuses the others'), `Cargo.toml` (its workspace
+//! members reduced to what the release holds), `Cargo.lock` (the removed members' entries
+//! pruned, as Cargo itself would prune them), `rustfmt.toml`, `.gitignore` and
+//! `ARCHITECTURE.md`; then a student `README.md`
 //! made from `student-readme.md` (beside this file) and the list of what each step asks, and
 //! [`STAMP`]. Every other top-level entry stays out and the summary lists it: the instructor's
 //! `README.md`, `catalogue/` (planted mistakes and alternative solutions), the root package's
 //! `tests/` (the front end's end-to-end tests and the byte-exact snapshots of the solutions'
 //! renders, `tests/snapshots/`), `slides/`, `.ci/`, `.git/`, `target/`, and anything added later
-//! until it is listed here.
+//! until it is listed here (a manifest's `path` into an entry left out is an error, so a new
+//! crate the workspace needs cannot be forgotten silently).
 //!
 //! Inside those entries:
 //! - each solution block of a step beyond `--through` becomes `todo!("step NN: ...")`
@@ -67,6 +70,7 @@ pub const RELEASED: &[&str] = &[
     "steps",
     "testkit",
     "trax-sim",
+    "workspace-hack",
 ];
 
 /// The file a release carries at its top, which `--force` looks for before it replaces a
