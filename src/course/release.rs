@@ -245,7 +245,7 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
     for path in rust_files {
         let file = files.get_mut(&path).expect("listed");
         let Ok(source) = std::str::from_utf8(&file.contents) else {
-            errors.push(format!("{}: not UTF-8", path.display()));
+            errors.push(format!("{}: not UTF-8", slash(&path)));
             continue;
         };
         let blocks = match markers::find_blocks(&path, source) {
@@ -262,7 +262,7 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
             for b in &blocks {
                 errors.push(format!(
                     "{}:{}: a solution block outside a step's crate (steps/NN-name/): solutions belong to a step",
-                    path.display(),
+                    slash(&path),
                     b.begin
                 ));
             }
