@@ -1,7 +1,116 @@
-//! Step 03's planted mistakes and alternative correct constructions of the frame.
+//! Step 03's checks, listed once, on [`Step03`] (the functions a student writes in step 03) as
+//! the catalogue's [`Implementation`]; and the step's planted mistakes and alternative correct
+//! constructions of the frame.
+
+use std::ptr::fn_addr_eq;
+use std::sync::OnceLock;
 
 use glam::{Mat3, Vec3};
-use step03_orthonormal_basis::{Onb, smallest_axis};
+use step03_orthonormal_basis::{Onb, show_tangent, smallest_axis};
+use trax_sim::prelude::*;
+
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+
+// Step 03's public checks (`steps/03-orthonormal-basis/tests/checks/`).
+#[path = "../../steps/03-orthonormal-basis/tests/checks/mod.rs"]
+pub mod checks;
+
+/// The functions a student writes in step 03.
+#[derive(Clone, Copy)]
+pub struct Step03 {
+    pub smallest_axis: fn(Vec3) -> Vec3,
+    pub from_normal: fn(Vec3) -> Onb,
+    pub to_world: fn(&Onb, Vec3) -> Vec3,
+    pub to_local: fn(&Onb, Vec3) -> Vec3,
+}
+
+/// The functions of step 03, as [`PartSet`] indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    SmallestAxis,
+    FromNormal,
+    ToWorld,
+    ToLocal,
+}
+
+/// The reference solution, the step's own functions: build implementations from it
+/// ([`Implementation::reference`]).
+pub static REFERENCE: Step03 =
+    Step03 { smallest_axis, from_normal: Onb::from_normal, to_world: Onb::to_world, to_local: Onb::to_local };
+
+static CALLS: Calls = Calls::new();
+
+/// The reference, each function noting its calls.
+const TRACED: Step03 = Step03 {
+    smallest_axis: |n| {
+        CALLS.note(Part::SmallestAxis as usize);
+        (REFERENCE.smallest_axis)(n)
+    },
+    from_normal: |n| {
+        CALLS.note(Part::FromNormal as usize);
+        (REFERENCE.from_normal)(n)
+    },
+    to_world: |b, v| {
+        CALLS.note(Part::ToWorld as usize);
+        (REFERENCE.to_world)(b, v)
+    },
+    to_local: |b, v| {
+        CALLS.note(Part::ToLocal as usize);
+        (REFERENCE.to_local)(b, v)
+    },
+};
+
+impl Implementation for Step03 {
+    const STEP: &'static str = "step 03";
+    fn reference() -> Step03 {
+        REFERENCE
+    }
+
+    fn checks(self) -> Vec<Check<'static>> {
+        let s = self;
+        let basis = s.from_normal;
+        vec![
+            function("smallest_axis_picks_the_smallest_component_in_size", move || {
+                checks::smallest_axis_picks_the_smallest_component_in_size(s.smallest_axis)
+            }),
+            function("basis_keeps_the_normal_as_z", move || {
+                checks::basis_keeps_the_normal_as_z(basis, "Onb::from_normal")
+            }),
+            function("basis_is_orthonormal", move || checks::basis_is_orthonormal(basis, "Onb::from_normal")),
+            function("basis_is_right_handed", move || checks::basis_is_right_handed(basis, "Onb::from_normal")),
+            function("to_world_combines_the_frame_vectors", move || {
+                checks::to_world_combines_the_frame_vectors(s.to_world, "Onb::to_world")
+            }),
+            function("to_local_finds_the_coordinates_in_the_frame", move || {
+                checks::to_local_finds_the_coordinates_in_the_frame(s.to_local, "Onb::to_local")
+            }),
+            image("kernel_colours_show_a_frame_around_the_normal", move || {
+                let kernel_x = move |ctx: &mut ThreadContext, px: Pixel| show_tangent(ctx, px, basis, |b| b.x);
+                let kernel_y = move |ctx: &mut ThreadContext, px: Pixel| show_tangent(ctx, px, basis, |b| b.y);
+                checks::kernel_colours_show_a_frame_around_the_normal(&kernel_x, &kernel_y, "Onb::from_normal")
+            }),
+            image("kernel_samples_repeat_the_centre_ray", move || {
+                let kernel = move |ctx: &mut ThreadContext, px: Pixel| show_tangent(ctx, px, basis, |b| b.x);
+                checks::kernel_samples_repeat_the_centre_ray(&kernel)
+            }),
+        ]
+    }
+
+    fn changed(&self) -> PartSet {
+        let Step03 { smallest_axis, from_normal, to_world, to_local } = *self;
+        let r = REFERENCE;
+        PartSet::EMPTY
+            .with_if(!fn_addr_eq(smallest_axis, r.smallest_axis), Part::SmallestAxis as usize)
+            .with_if(!fn_addr_eq(from_normal, r.from_normal), Part::FromNormal as usize)
+            .with_if(!fn_addr_eq(to_world, r.to_world), Part::ToWorld as usize)
+            .with_if(!fn_addr_eq(to_local, r.to_local), Part::ToLocal as usize)
+    }
+
+    fn trace() -> &'static Trace {
+        static TRACE: OnceLock<Trace> = OnceLock::new();
+        TRACE.get_or_init(|| Trace::record(&CALLS, TRACED.checks()))
+    }
+}
 
 /// The lecture's frame around `n` with the helper axis `axis`: `x` the normalised `n × axis`,
 /// `y = n × x`.

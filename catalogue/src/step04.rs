@@ -1,12 +1,15 @@
-//! Step 04's planted mistakes and alternative correct implementations: the warps, one set of
-//! them at a time ([`Warps`]), and ambient-occlusion estimates built on a set of warps
-//! ([`visibility`]), with or without one planted mistake ([`AoMistake`]).
+//! Step 04's checks, listed once, on [`Step04`] as the catalogue's [`Implementation`]: the warps,
+//! one set of them at a time ([`Warps`]), and the ambient-occlusion estimate built on a set of
+//! warps ([`visibility`]), with or without one planted mistake ([`AoMistake`]); and the step's
+//! planted mistakes and alternative correct warps.
 //!
 //! The warps here take `&mut dyn Uniform` so that one function pointer serves the warp checks
 //! (a test's stream) and the kernels (`trax_rand`); [`Dyn`] hands such a source to the
 //! reference solution's functions, which take `&mut impl Uniform`.
 
 use std::f32::consts::{FRAC_1_PI, PI, TAU};
+use std::ptr::fn_addr_eq;
+use std::sync::OnceLock;
 
 use glam::Vec3;
 use step02_box_filter::box_filter;
@@ -15,6 +18,12 @@ use step04_hemisphere_sampling::{
     sample_cosine_hemisphere, sample_disc_rejection, sample_hemicube_rejection, shade_occluded, uniform_hemisphere_pdf,
 };
 use trax_sim::prelude::*;
+
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+
+// Step 04's public checks (`steps/04-hemisphere-sampling/tests/checks/`).
+#[path = "../../steps/04-hemisphere-sampling/tests/checks/mod.rs"]
+pub mod checks;
 
 /// A `&mut dyn Uniform` as an `impl Uniform`.
 pub struct Dyn<'a>(pub &'a mut dyn Uniform);
@@ -36,8 +45,8 @@ pub struct Warps {
     pub cosine_pdf: fn(Vec3) -> f32,
 }
 
-/// The reference solution's warps.
-pub const REFERENCE: Warps = Warps {
+/// The reference solution's warps: build others from them ([`Implementation::reference`]).
+pub static REFERENCE: Warps = Warps {
     hemicube: |r| sample_hemicube_rejection(&mut Dyn(r)),
     uniform_pdf: uniform_hemisphere_pdf,
     disc: |r| sample_disc_rejection(&mut Dyn(r)),
@@ -82,16 +91,180 @@ pub enum AoMistake {
     WorldCosine,
 }
 
-/// The reference `ambient_visibility` on the warps `warps`, with the planted `mistake`.
+/// What a student writes in step 04: the warps and `ambient_visibility` (here, the reference
+/// estimate on the warps, with one planted mistake or none).
+#[derive(Clone, Copy)]
+pub struct Step04 {
+    warps: Warps,
+    ao: AoMistake,
+    /// Called with each part [`visibility`] runs: nothing, but in the traced reference.
+    note: fn(Part),
+}
+
+impl Step04 {
+    /// The reference estimate on `warps` (built from [`REFERENCE`]).
+    pub fn with_warps(warps: Warps) -> Step04 {
+        Step04 { warps, ao: AoMistake::None, note: |_| {} }
+    }
+
+    /// The reference warps, and the estimate with `ao`'s mistake.
+    pub fn with_ao(ao: AoMistake) -> Step04 {
+        Step04 { ao, ..Step04::with_warps(REFERENCE) }
+    }
+}
+
+/// The functions of step 04, as [`PartSet`] indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    Hemicube,
+    UniformPdf,
+    Disc,
+    Project,
+    Cosine,
+    CosinePdf,
+    Visibility,
+}
+
+static CALLS: Calls = Calls::new();
+
+/// The reference, each function noting its calls. The reference cosine sampler calls the step's
+/// own disc sampler and projection, not the table's: a mistake in either is planted in the
+/// cosine sampler too, as it would be in a student's code.
+const TRACED: Step04 = Step04 {
+    warps: Warps {
+        hemicube: |r| {
+            CALLS.note(Part::Hemicube as usize);
+            (REFERENCE.hemicube)(r)
+        },
+        uniform_pdf: |local| {
+            CALLS.note(Part::UniformPdf as usize);
+            (REFERENCE.uniform_pdf)(local)
+        },
+        disc: |r| {
+            CALLS.note(Part::Disc as usize);
+            (REFERENCE.disc)(r)
+        },
+        project: |u, v| {
+            CALLS.note(Part::Project as usize);
+            (REFERENCE.project)(u, v)
+        },
+        cosine: |r| {
+            CALLS.note(Part::Cosine as usize);
+            (REFERENCE.cosine)(r)
+        },
+        cosine_pdf: |local| {
+            CALLS.note(Part::CosinePdf as usize);
+            (REFERENCE.cosine_pdf)(local)
+        },
+    },
+    ao: AoMistake::None,
+    note: |part| CALLS.note(part as usize),
+};
+
+impl Implementation for Step04 {
+    const STEP: &'static str = "step 04";
+    /// The step's warps and the catalogue's copy of `ambient_visibility`.
+    fn reference() -> Step04 {
+        Step04::with_ao(AoMistake::None)
+    }
+
+    fn checks(self) -> Vec<Check<'static>> {
+        use checks::{Source, occlusion, warps};
+        let (s, w) = (self, self.warps);
+        let vis = move |ctx: &mut ThreadContext, sampler: HemisphereSampler, p: Vec3, n: Vec3, ao: &AoSettings| {
+            visibility(ctx, &s, sampler, p, n, ao)
+        };
+        vec![
+            function("hemicube_directions_are_uniform_on_the_hemisphere", move || {
+                warps::hemicube_directions_are_uniform_on_the_hemisphere(
+                    |r: &mut Source| (w.hemicube)(r),
+                    "sample_hemicube_rejection",
+                )
+            }),
+            function("hemicube_skips_the_centre", move || {
+                warps::hemicube_skips_the_centre(|r: &mut Source| (w.hemicube)(r), "sample_hemicube_rejection")
+            }),
+            function("uniform_pdf_is_one_over_two_pi_on_the_hemisphere", move || {
+                warps::uniform_pdf_is_one_over_two_pi_on_the_hemisphere(w.uniform_pdf, "uniform_hemisphere_pdf")
+            }),
+            function("disc_points_are_uniform_in_the_unit_disc", move || {
+                warps::disc_points_are_uniform_in_the_unit_disc(|r: &mut Source| (w.disc)(r), "sample_disc_rejection")
+            }),
+            function("disc_points_exclude_the_circle", move || {
+                warps::disc_points_exclude_the_circle(|r: &mut Source| (w.disc)(r), "sample_disc_rejection")
+            }),
+            function("projection_lifts_the_point_straight_up", move || {
+                warps::projection_lifts_the_point_straight_up(w.project, "project_to_hemisphere")
+            }),
+            function("projected_disc_points_follow_the_cosine_density", move || {
+                warps::projected_disc_points_follow_the_cosine_density(w.project, "project_to_hemisphere")
+            }),
+            function("cosine_directions_follow_cos_theta_over_pi", move || {
+                warps::cosine_directions_follow_cos_theta_over_pi(
+                    |r: &mut Source| (w.cosine)(r),
+                    "sample_cosine_hemisphere",
+                )
+            }),
+            function("cosine_pdf_is_cos_theta_over_pi", move || {
+                warps::cosine_pdf_is_cos_theta_over_pi(w.cosine_pdf, "cosine_hemisphere_pdf")
+            }),
+            function("hemisphere_direction_carries_directions_to_the_normal", move || {
+                warps::hemisphere_direction_carries_directions_to_the_normal(
+                    hemisphere_direction,
+                    Onb::from_normal,
+                    "hemisphere_direction",
+                )
+            }),
+            function("an_open_floor_sees_everything", move || occlusion::an_open_floor_sees_everything(&vis)),
+            function("next_to_a_wall_the_estimate_is_the_exact_visibility", move || {
+                occlusion::next_to_a_wall_the_estimate_is_the_exact_visibility(&vis)
+            }),
+            image("both_samplers_shade_the_cornell_box_alike", move || {
+                occlusion::both_samplers_shade_the_cornell_box_alike(&vis)
+            }),
+            image("occlusion_only_takes_ambient_light_away", move || {
+                occlusion::occlusion_only_takes_ambient_light_away(&vis)
+            }),
+            image("the_kernels_render_the_cornell_box", move || {
+                let cosine = kernel(s, HemisphereSampler::Cosine);
+                let uniform = kernel(s, HemisphereSampler::Uniform);
+                occlusion::the_kernels_render_the_cornell_box(&cosine, &uniform)
+            }),
+            function("ao_settings_follow_the_scene_size", occlusion::ao_settings_follow_the_scene_size),
+        ]
+    }
+
+    fn changed(&self) -> PartSet {
+        let Step04 { warps, ao, note: _ } = *self;
+        let Warps { hemicube, uniform_pdf, disc, project, cosine, cosine_pdf } = warps;
+        let r = REFERENCE;
+        PartSet::EMPTY
+            .with_if(!fn_addr_eq(hemicube, r.hemicube), Part::Hemicube as usize)
+            .with_if(!fn_addr_eq(uniform_pdf, r.uniform_pdf), Part::UniformPdf as usize)
+            .with_if(!fn_addr_eq(disc, r.disc), Part::Disc as usize)
+            .with_if(!fn_addr_eq(project, r.project), Part::Project as usize)
+            .with_if(!fn_addr_eq(cosine, r.cosine), Part::Cosine as usize)
+            .with_if(!fn_addr_eq(cosine_pdf, r.cosine_pdf), Part::CosinePdf as usize)
+            .with_if(ao != AoMistake::None, Part::Visibility as usize)
+    }
+
+    fn trace() -> &'static Trace {
+        static TRACE: OnceLock<Trace> = OnceLock::new();
+        TRACE.get_or_init(|| Trace::record(&CALLS, TRACED.checks()))
+    }
+}
+
+/// The reference `ambient_visibility` on the warps of `s`, with its planted mistake.
 pub fn visibility(
     ctx: &mut ThreadContext,
-    warps: &Warps,
-    mistake: AoMistake,
+    s: &Step04,
     sampler: HemisphereSampler,
     p: Vec3,
     n: Vec3,
     ao: &AoSettings,
 ) -> f32 {
+    (s.note)(Part::Visibility);
+    let (warps, mistake) = (&s.warps, s.ao);
     let onb = Onb::from_normal(n);
     let origin = p + n * ao.offset;
     let epsilon = ctx.epsilon();
@@ -121,13 +294,13 @@ pub fn visibility(
     if mistake == AoMistake::NotAveraged { sum } else { sum / ao.rays as f32 }
 }
 
-/// The step's kernel (box filter, `direct light + AMBIENT · kd · A + emission`) on `warps` and
-/// `mistake`, with `sampler`.
-pub fn kernel(warps: Warps, mistake: AoMistake, sampler: HemisphereSampler) -> impl Kernel {
+/// The step's kernel (box filter, `direct light + AMBIENT · kd · A + emission`) on `s`, with
+/// `sampler`.
+pub fn kernel(s: Step04, sampler: HemisphereSampler) -> impl Kernel {
     move |ctx: &mut ThreadContext, px: Pixel| {
         let ao = AoSettings::for_scene(ctx);
         let color = box_filter(ctx, px, |ctx, ray| {
-            shade_occluded(ctx, ray, |ctx, p, n| visibility(ctx, &warps, mistake, sampler, p, n, &ao))
+            shade_occluded(ctx, ray, |ctx, p, n| visibility(ctx, &s, sampler, p, n, &ao))
         });
         ctx.image().set(px.i, px.j, color);
     }

@@ -1,4 +1,5 @@
-//! Step 05's planted mistakes and alternative correct implementations.
+//! Step 05's checks, listed once, on [`Parts`] as the catalogue's [`Implementation`]; and the
+//! step's planted mistakes and alternative correct implementations.
 //!
 //! Step 05's functions call each other (the kernel calls `radiance`, which calls
 //! `direct_light_one` and `continue_path`, which call `area_light_estimate`, which calls
@@ -10,6 +11,8 @@
 //! kernel renders, so the copies are faithful.
 
 use std::f32::consts::FRAC_1_PI;
+use std::ptr::fn_addr_eq;
+use std::sync::OnceLock;
 
 use glam::Vec3;
 use step01_pixel_sampling::{direct_light, facing_normal, offset_point};
@@ -18,18 +21,29 @@ use step03_orthonormal_basis::Onb;
 use step04_hemisphere_sampling::{hemisphere_direction, sample_cosine_hemisphere};
 use step05_kajiya_path_tracing::{
     KajiyaSettings, LightChoice, SHADOW_EPSILON, Termination, choose_light, emitted, pick_emitter, sample_triangle,
-    termination,
+    termination, triangle_pdf,
 };
 use trax_sim::prelude::*;
+
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+
+// Step 05's public checks (`steps/05-kajiya-path-tracing/tests/checks/`). (Their scene
+// builders' `new` take no argument and have no `Default`: written for test files, where no one
+// else builds them.)
+#[path = "../../steps/05-kajiya-path-tracing/tests/checks/mod.rs"]
+#[allow(clippy::new_without_default)]
+pub mod checks;
 
 /// `termination` on any uniform source, so that one table entry serves the kernel (which draws
 /// from its `ThreadContext`) and the termination check (which draws from its own source).
 pub type TerminationFn = fn(&KajiyaSettings, Vec3, u32, &mut dyn Uniform) -> Termination;
 
-/// The step's functions, as a table the composed functions call through.
+/// The step's functions, as a table the composed functions call through; and `triangle_pdf`,
+/// which the kernel does not call (its density is the total area's), for its own check.
 #[derive(Clone, Copy)]
 pub struct Parts {
     pub sample_triangle: fn(f32, f32) -> (f32, f32),
+    pub triangle_pdf: fn(Vec3, Vec3, Vec3) -> f32,
     pub emitted: fn(Vec3, Vec3, Vec3) -> Vec3,
     pub choose_light: fn(bool, bool, f32) -> LightChoice,
     pub pick_emitter: fn(&mut ThreadContext, i32, i32, f32) -> i32,
@@ -62,8 +76,10 @@ fn reference_termination(
 }
 
 /// The reference: the step's own functions, the composed copies for those that call others.
-pub const REFERENCE: Parts = Parts {
+/// Build implementations from it ([`Implementation::reference`]).
+pub static REFERENCE: Parts = Parts {
     sample_triangle,
+    triangle_pdf,
     emitted,
     choose_light,
     pick_emitter,
@@ -84,7 +100,7 @@ impl Parts {
 /// Step 05's kernel on a table of functions: the box filter of its `radiance`.
 #[derive(Clone, Copy)]
 pub struct PathKernel {
-    pub parts: &'static Parts,
+    pub parts: Parts,
     pub settings: KajiyaSettings,
 }
 
@@ -92,6 +108,179 @@ impl Kernel for PathKernel {
     fn shade(&self, ctx: &mut ThreadContext<'_>, pixel: Pixel) {
         let color = box_filter(ctx, pixel, |ctx, ray| self.parts.radiance(ctx, ray, &self.settings));
         ctx.image().set(pixel.i, pixel.j, color);
+    }
+}
+
+/// The functions of step 05, as [`PartSet`] indices: one a field of [`Parts`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    SampleTriangle,
+    TrianglePdf,
+    Emitted,
+    ChooseLight,
+    PickEmitter,
+    Termination,
+    AreaLightEstimate,
+    DirectLightOne,
+    Radiance,
+    ContinuePath,
+}
+
+static CALLS: Calls = Calls::new();
+
+/// The reference, each function noting its calls. The composed functions call the others
+/// through the table they are given, this one, so each call is noted.
+const TRACED: Parts = Parts {
+    sample_triangle: |u1, u2| {
+        CALLS.note(Part::SampleTriangle as usize);
+        (REFERENCE.sample_triangle)(u1, u2)
+    },
+    triangle_pdf: |p0, p1, p2| {
+        CALLS.note(Part::TrianglePdf as usize);
+        (REFERENCE.triangle_pdf)(p0, p1, p2)
+    },
+    emitted: |ke, normal, dir| {
+        CALLS.note(Part::Emitted as usize);
+        (REFERENCE.emitted)(ke, normal, dir)
+    },
+    choose_light: |has_point, has_area, u| {
+        CALLS.note(Part::ChooseLight as usize);
+        (REFERENCE.choose_light)(has_point, has_area, u)
+    },
+    pick_emitter: |ctx, list, count, u| {
+        CALLS.note(Part::PickEmitter as usize);
+        (REFERENCE.pick_emitter)(ctx, list, count, u)
+    },
+    termination: |settings, attenuation, segments, rng| {
+        CALLS.note(Part::Termination as usize);
+        (REFERENCE.termination)(settings, attenuation, segments, rng)
+    },
+    area_light_estimate: |parts, ctx, p, n| {
+        CALLS.note(Part::AreaLightEstimate as usize);
+        (REFERENCE.area_light_estimate)(parts, ctx, p, n)
+    },
+    direct_light_one: |parts, ctx, ray, hit| {
+        CALLS.note(Part::DirectLightOne as usize);
+        (REFERENCE.direct_light_one)(parts, ctx, ray, hit)
+    },
+    radiance: |parts, ctx, ray, settings| {
+        CALLS.note(Part::Radiance as usize);
+        (REFERENCE.radiance)(parts, ctx, ray, settings)
+    },
+    continue_path: |parts, ctx, ray, hit, attenuation, segments, max_depth, settings| {
+        CALLS.note(Part::ContinuePath as usize);
+        (REFERENCE.continue_path)(parts, ctx, ray, hit, attenuation, segments, max_depth, settings)
+    },
+};
+
+impl Implementation for Parts {
+    const STEP: &'static str = "step 05";
+    fn reference() -> Parts {
+        REFERENCE
+    }
+
+    fn checks(self) -> Vec<Check<'static>> {
+        use checks::{cornell, direct_light, furnace, glowing_sphere, light_sampling};
+        let parts = self;
+        let make = move |settings: KajiyaSettings| -> Box<dyn Kernel> { Box::new(PathKernel { parts, settings }) };
+        let radiance =
+            move |ctx: &mut ThreadContext<'_>, ray: &Ray, settings: &KajiyaSettings| parts.radiance(ctx, ray, settings);
+        vec![
+            function("light_sampling::sample_triangle_is_uniform", move || {
+                light_sampling::sample_triangle_is_uniform(parts.sample_triangle)
+            }),
+            function("light_sampling::triangle_pdf_is_one_over_the_area", move || {
+                light_sampling::triangle_pdf_is_one_over_the_area(parts.triangle_pdf)
+            }),
+            function("light_sampling::emitted_is_one_sided", move || {
+                light_sampling::emitted_is_one_sided(parts.emitted)
+            }),
+            function("light_sampling::choose_light_reports_its_probability", move || {
+                light_sampling::choose_light_reports_its_probability(parts.choose_light)
+            }),
+            function("light_sampling::pick_emitter_picks_by_area", move || {
+                light_sampling::pick_emitter_picks_by_area(parts.pick_emitter)
+            }),
+            function("light_sampling::termination_rules", move || {
+                light_sampling::termination_rules(&|settings, attenuation, segments, rng| {
+                    (parts.termination)(settings, attenuation, segments, rng)
+                })
+            }),
+            image("direct_light::one_triangle_gives_lamberts_irradiance", move || {
+                direct_light::one_triangle_gives_lamberts_irradiance(&make)
+            }),
+            image("direct_light::unequal_triangles_give_the_sum_of_their_irradiances", move || {
+                direct_light::unequal_triangles_give_the_sum_of_their_irradiances(&make)
+            }),
+            image("direct_light::a_point_and_an_area_light_add_up", move || {
+                direct_light::a_point_and_an_area_light_add_up(&make)
+            }),
+            image("direct_light::depth_one_shows_only_the_lights_seen_directly", move || {
+                direct_light::depth_one_shows_only_the_lights_seen_directly(&make)
+            }),
+            image("direct_light::depth_two_is_step_01s_direct_light", move || {
+                direct_light::depth_two_is_step_01s_direct_light(&radiance, &make)
+            }),
+            image("furnace::each_bounce_adds_kd_of_the_light_before_it", move || {
+                furnace::each_bounce_adds_kd_of_the_light_before_it(&make)
+            }),
+            image("furnace::russian_roulette_leaves_the_mean_alone", move || {
+                furnace::russian_roulette_leaves_the_mean_alone(&make)
+            }),
+            image("furnace::a_minimum_attenuation_loses_light", move || {
+                furnace::a_minimum_attenuation_loses_light(&make)
+            }),
+            image("furnace::gi_rays_average_the_indirect_light", move || {
+                furnace::gi_rays_average_the_indirect_light(&make)
+            }),
+            image("glowing_sphere::emission_counts_once_with_next_event_estimation", move || {
+                glowing_sphere::emission_counts_once_with_next_event_estimation(&make)
+            }),
+            image("glowing_sphere::russian_roulette_keeps_the_glow", move || {
+                glowing_sphere::russian_roulette_keeps_the_glow(&make)
+            }),
+            image("cornell::the_box_renders_without_nan_or_infinity", move || {
+                cornell::the_box_renders_without_nan_or_infinity(&make)
+            }),
+            image("cornell::depth_one_shows_the_light_and_nothing_else", move || {
+                cornell::depth_one_shows_the_light_and_nothing_else(&radiance)
+            }),
+            image("cornell::gi_rays_and_more_samples_agree_in_the_box", move || {
+                cornell::gi_rays_and_more_samples_agree_in_the_box(&make, &radiance)
+            }),
+        ]
+    }
+
+    fn changed(&self) -> PartSet {
+        let Parts {
+            sample_triangle,
+            triangle_pdf,
+            emitted,
+            choose_light,
+            pick_emitter,
+            termination,
+            area_light_estimate,
+            direct_light_one,
+            radiance,
+            continue_path,
+        } = *self;
+        let r = REFERENCE;
+        PartSet::EMPTY
+            .with_if(!fn_addr_eq(sample_triangle, r.sample_triangle), Part::SampleTriangle as usize)
+            .with_if(!fn_addr_eq(triangle_pdf, r.triangle_pdf), Part::TrianglePdf as usize)
+            .with_if(!fn_addr_eq(emitted, r.emitted), Part::Emitted as usize)
+            .with_if(!fn_addr_eq(choose_light, r.choose_light), Part::ChooseLight as usize)
+            .with_if(!fn_addr_eq(pick_emitter, r.pick_emitter), Part::PickEmitter as usize)
+            .with_if(!fn_addr_eq(termination, r.termination), Part::Termination as usize)
+            .with_if(!fn_addr_eq(area_light_estimate, r.area_light_estimate), Part::AreaLightEstimate as usize)
+            .with_if(!fn_addr_eq(direct_light_one, r.direct_light_one), Part::DirectLightOne as usize)
+            .with_if(!fn_addr_eq(radiance, r.radiance), Part::Radiance as usize)
+            .with_if(!fn_addr_eq(continue_path, r.continue_path), Part::ContinuePath as usize)
+    }
+
+    fn trace() -> &'static Trace {
+        static TRACE: OnceLock<Trace> = OnceLock::new();
+        TRACE.get_or_init(|| Trace::record(&CALLS, TRACED.checks()))
     }
 }
 

@@ -1,13 +1,19 @@
-//! Step 06's catalogue: students who made one plausible mistake (mutants), and students who
-//! solved the step another correct way (alternatives).
+//! Step 06's checks, listed once, on [`Step06`] as the catalogue's [`Implementation`]; and the
+//! step's students who made one plausible mistake (mutants), and students who solved the step
+//! another correct way (alternatives).
 //!
-//! A student is a type implementing [`Student`]: the five functions of step 06's exercise, each
-//! defaulting to the reference solution. As in a student's code, the functions call each other:
-//! [`Student::scatter`] calls the student's `reflect`, `refract` and `fresnel_dielectric`, and
-//! [`Student::radiance`] the student's `scatter`; so a mistake in `refract` reaches the renders
-//! too. A mutant overrides one function, or switches one mistake on in the copies of the
-//! solution's `scatter` and `radiance` here ([`BounceVariant`], [`PathVariant`]). Every one of
-//! them is seen by the checks through `fn` pointers, `S::reflect`, `S::radiance`, ...
+//! A student is a type implementing [`Student`]: the three functions of step 06's exercise that
+//! call no other ([`Student::REFLECT`], [`Student::REFRACT`], [`Student::FRESNEL`]), each
+//! defaulting to the reference solution, and a mistake or alternative in `scatter` or
+//! `radiance`, if any. As in a student's code, the functions call each other: the copy of
+//! `scatter` ([`scatter_as`]) calls the student's `reflect`, `refract` and `fresnel_dielectric`,
+//! and the copy of `radiance` ([`radiance_as`]) the student's `scatter`; so a mistake in
+//! `refract` reaches the renders too. A mutant replaces one function, or switches one mistake on
+//! in the copies of the solution's `scatter` and `radiance` here ([`BounceVariant`],
+//! [`PathVariant`]). The checks see every one of them through `fn` pointers ([`Step06::of`]).
+
+use std::ptr::fn_addr_eq;
+use std::sync::OnceLock;
 
 use glam::Vec3;
 use step01_pixel_sampling::{facing_normal, offset_point};
@@ -19,6 +25,15 @@ use step06_pure_path_tracing::{
     termination,
 };
 use trax_sim::prelude::*;
+use trax_sim::rng::TraxRng;
+
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+
+// Step 06's public checks (`steps/06-pure-path-tracing/tests/checks/`).
+#[path = "../../steps/06-pure-path-tracing/tests/checks/mod.rs"]
+pub mod checks;
+
+use checks::{Fresnel, Radiance, Reflect, Refract, Scatter};
 
 /// A mistake, or another correct way, in the copy of the solution's `scatter`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,23 +93,19 @@ pub enum PathVariant {
     RouletteBeforeTheBounce,
 }
 
-/// The five functions a student writes in step 06, each the reference solution unless a
-/// student type overrides it.
+/// The five functions a student writes in step 06: `reflect`, `refract` and
+/// `fresnel_dielectric`, each the reference solution unless a student type replaces it, and
+/// `scatter` and `radiance`, the copies of the solution here ([`scatter_as`], [`radiance_as`]) on
+/// the student's other functions, with the student's mistake (or alternative) in them if any.
 pub trait Student {
     /// `reflect(wo, n)`.
-    fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
-        reflect(wo, n)
-    }
+    const REFLECT: Reflect = reflect;
 
     /// `refract(wo, n, eta)`.
-    fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
-        refract(wo, n, eta)
-    }
+    const REFRACT: Refract = refract;
 
     /// `fresnel_dielectric(cos_i, eta_i, eta_t)`.
-    fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
-        fresnel_dielectric(cos_i, eta_i, eta_t)
-    }
+    const FRESNEL: Fresnel = fresnel_dielectric;
 
     /// The mistake (or alternative) in `scatter`, if any.
     const BOUNCE: BounceVariant = BounceVariant::Reference;
@@ -102,25 +113,19 @@ pub trait Student {
     /// The mistake (or alternative) in `radiance`, if any.
     const PATH: PathVariant = PathVariant::Reference;
 
-    /// `scatter(surface, wo, normal, rng)`, on this student's `reflect`, `refract` and
-    /// `fresnel_dielectric`.
-    fn scatter(surface: Surface, wo: Vec3, normal: Vec3, rng: &mut impl Uniform) -> Bounce {
-        scatter_as::<Self>(surface, wo, normal, rng)
-    }
-
-    /// `radiance(ctx, ray, settings)`, on this student's `scatter`.
-    fn radiance(ctx: &mut ThreadContext<'_>, ray: &Ray, settings: &KajiyaSettings) -> Vec3 {
-        radiance_as::<Self>(ctx, ray, settings)
-    }
+    /// Called with each part of the step the copies of `scatter` and `radiance` run: nothing,
+    /// but in the traced reference.
+    fn note(_part: Part) {}
 }
 
 /// The reference solution's `scatter`, on the student's `reflect`, `refract` and
 /// `fresnel_dielectric`, with the student's [`Student::BOUNCE`].
-pub fn scatter_as<S: Student + ?Sized>(surface: Surface, wo: Vec3, normal: Vec3, rng: &mut impl Uniform) -> Bounce {
+pub fn scatter_as<S: Student + ?Sized, R: Uniform>(surface: Surface, wo: Vec3, normal: Vec3, rng: &mut R) -> Bounce {
     use BounceVariant as V;
     let n = if normal.dot(wo) < 0.0 { -normal } else { normal };
     match surface {
         Surface::Lambertian { kd } => {
+            S::note(Part::ScatterLambertian);
             let local = match S::BOUNCE {
                 V::LambertianUniformWeightedKd => sample_hemicube_rejection(rng),
                 V::LambertianAzimuthFirst => {
@@ -136,20 +141,23 @@ pub fn scatter_as<S: Student + ?Sized>(surface: Surface, wo: Vec3, normal: Vec3,
             Bounce { wi: hemisphere_direction(&Onb::from_normal(around), local), weight: kd, transmitted: false }
         }
         Surface::Mirror { ks } => {
-            let wi = if S::BOUNCE == V::MirrorGivenTheRayDirection { S::reflect(-wo, n) } else { S::reflect(wo, n) };
+            S::note(Part::ScatterMirror);
+            let wi =
+                if S::BOUNCE == V::MirrorGivenTheRayDirection { (S::REFLECT)(-wo, n) } else { (S::REFLECT)(wo, n) };
             Bounce { wi, weight: ks, transmitted: false }
         }
         Surface::Dielectric { ior } => {
+            S::note(Part::ScatterGlass);
             let entering = normal.dot(wo) > 0.0;
             let (eta_i, eta_t) =
                 if entering != (S::BOUNCE == V::GlassIndicesSwapped) { (1.0, ior) } else { (ior, 1.0) };
-            let refracted = S::refract(wo, n, eta_i / eta_t);
+            let refracted = (S::REFRACT)(wo, n, eta_i / eta_t);
             let f = match (S::BOUNCE, refracted) {
-                (V::GlassFresnelAtTheTransmittedAngle, Some(t)) => S::fresnel_dielectric(-t.dot(n), eta_i, eta_t),
-                _ => S::fresnel_dielectric(wo.dot(n), eta_i, eta_t),
+                (V::GlassFresnelAtTheTransmittedAngle, Some(t)) => (S::FRESNEL)(-t.dot(n), eta_i, eta_t),
+                _ => (S::FRESNEL)(wo.dot(n), eta_i, eta_t),
             };
             let u = rng.uniform();
-            let reflection = Bounce { wi: S::reflect(wo, n), weight: Vec3::ONE, transmitted: false };
+            let reflection = Bounce { wi: (S::REFLECT)(wo, n), weight: Vec3::ONE, transmitted: false };
             let Some(t) = refracted else {
                 let weight =
                     if S::BOUNCE == V::GlassAbsorbsUnderTotalInternalReflection { Vec3::ZERO } else { Vec3::ONE };
@@ -175,6 +183,7 @@ pub fn scatter_as<S: Student + ?Sized>(surface: Surface, wo: Vec3, normal: Vec3,
 /// [`Student::PATH`].
 pub fn radiance_as<S: Student + ?Sized>(ctx: &mut ThreadContext<'_>, ray: &Ray, settings: &KajiyaSettings) -> Vec3 {
     use PathVariant as V;
+    S::note(Part::Radiance);
     let max_depth = ctx.ray_depth().max(1) as u32;
     ctx.count(PathCounters::PATHS, 1);
     let mut ray = *ray;
@@ -221,7 +230,7 @@ pub fn radiance_as<S: Student + ?Sized>(ctx: &mut ThreadContext<'_>, ray: &Ray, 
                 _ => break,
             }
         }
-        let bounce = S::scatter(surface, -ray.dir, hit.normal, ctx);
+        let bounce = scatter_as::<S, _>(surface, -ray.dir, hit.normal, ctx);
         attenuation *= bounce.weight;
         if S::PATH == V::RouletteBeforeTheBounce {
             if attenuation.max_element() <= 0.0 {
@@ -257,6 +266,158 @@ pub fn radiance_as<S: Student + ?Sized>(ctx: &mut ThreadContext<'_>, ray: &Ray, 
 pub struct Reference;
 impl Student for Reference {}
 
+/// The functions of step 06, as [`PartSet`] indices; `scatter` in three, one for each kind of
+/// surface, each an arm of [`scatter_as`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    Reflect,
+    Refract,
+    Fresnel,
+    ScatterLambertian,
+    ScatterMirror,
+    ScatterGlass,
+    Radiance,
+}
+
+impl BounceVariant {
+    /// The arm of [`scatter_as`] the variant changes: every variant is tested in the arm of one
+    /// kind of surface only, and nowhere else.
+    fn arm(self) -> Option<Part> {
+        use BounceVariant as V;
+        match self {
+            V::Reference => None,
+            V::LambertianAroundTheGivenNormal | V::LambertianUniformWeightedKd | V::LambertianAzimuthFirst => {
+                Some(Part::ScatterLambertian)
+            }
+            V::MirrorGivenTheRayDirection => Some(Part::ScatterMirror),
+            V::GlassIndicesSwapped
+            | V::GlassFresnelAtTheTransmittedAngle
+            | V::GlassShareCountedTwice
+            | V::GlassAbsorbsUnderTotalInternalReflection
+            | V::GlassHalfAndHalfUnweighted
+            | V::GlassAlwaysRefracts
+            | V::GlassHalfAndHalf => Some(Part::ScatterGlass),
+        }
+    }
+}
+
+static CALLS: Calls = Calls::new();
+
+/// The reference, each function noting its calls.
+struct Traced;
+impl Student for Traced {
+    const REFLECT: Reflect = |wo, n| {
+        Traced::note(Part::Reflect);
+        reflect(wo, n)
+    };
+    const REFRACT: Refract = |wo, n, eta| {
+        Traced::note(Part::Refract);
+        refract(wo, n, eta)
+    };
+    const FRESNEL: Fresnel = |cos_i, eta_i, eta_t| {
+        Traced::note(Part::Fresnel);
+        fresnel_dielectric(cos_i, eta_i, eta_t)
+    };
+    fn note(part: Part) {
+        CALLS.note(part as usize);
+    }
+}
+
+/// A student's five functions as the checks take them, [`Step06::of`] a [`Student`], and the
+/// parts in which they differ from the reference's.
+#[derive(Clone, Copy)]
+pub struct Step06 {
+    reflect: Reflect,
+    refract: Refract,
+    fresnel: Fresnel,
+    scatter: Scatter,
+    radiance: Radiance,
+    changed: PartSet,
+}
+
+impl Step06 {
+    /// The functions of the student `S`. The parts it changes: the leaves whose pointers are not
+    /// the reference's (compared here, in one function, so that the same function has one
+    /// address); `scatter` in the arm its variant changes (`scatter` also calls the student's
+    /// leaves, and a check that reaches them through it notes them); `radiance` if its variant
+    /// is not the reference. This is the only way to build a `Step06`, so `scatter` and
+    /// `radiance` are always the copies here on the student's leaves and variants.
+    pub fn of<S: Student>() -> Step06 {
+        let changed = PartSet::EMPTY
+            .with_if(!fn_addr_eq(S::REFLECT, Reference::REFLECT), Part::Reflect as usize)
+            .with_if(!fn_addr_eq(S::REFRACT, Reference::REFRACT), Part::Refract as usize)
+            .with_if(!fn_addr_eq(S::FRESNEL, Reference::FRESNEL), Part::Fresnel as usize)
+            .with_if(S::PATH != PathVariant::Reference, Part::Radiance as usize);
+        let changed = match S::BOUNCE.arm() {
+            Some(arm) => changed.with(arm as usize),
+            None => changed,
+        };
+        Step06 {
+            reflect: S::REFLECT,
+            refract: S::REFRACT,
+            fresnel: S::FRESNEL,
+            scatter: scatter_as::<S, TraxRng>,
+            radiance: radiance_as::<S>,
+            changed,
+        }
+    }
+}
+
+impl Implementation for Step06 {
+    const STEP: &'static str = "step 06";
+    fn reference() -> Step06 {
+        Step06::of::<Reference>()
+    }
+
+    fn checks(self) -> Vec<Check<'static>> {
+        use checks::{fresnel_dielectric, radiance, reflect, refract, scatter};
+        let s = self;
+        vec![
+            function("reflect::obeys_the_law_of_reflection", move || reflect::obeys_the_law_of_reflection(s.reflect)),
+            function("refract::obeys_snells_law", move || refract::obeys_snells_law(s.refract)),
+            function("fresnel_dielectric::matches_fresnels_equations", move || {
+                fresnel_dielectric::matches_fresnels_equations(s.fresnel)
+            }),
+            function("scatter::mirror_reflects_wo_with_weight_ks", move || {
+                scatter::mirror_reflects_wo_with_weight_ks(s.scatter)
+            }),
+            function("scatter::lambertian_is_cosine_distributed_on_the_side_of_wo", move || {
+                scatter::lambertian_is_cosine_distributed_on_the_side_of_wo(s.scatter)
+            }),
+            function("scatter::glass_reflects_fresnels_share", move || {
+                scatter::glass_reflects_fresnels_share(s.scatter)
+            }),
+            image("radiance::furnace_without_roulette_sums_the_series", move || {
+                radiance::furnace_without_roulette_sums_the_series(s.radiance)
+            }),
+            image("radiance::furnace_with_roulette_glows_with_one_over_one_minus_albedo", move || {
+                radiance::furnace_with_roulette_glows_with_one_over_one_minus_albedo(s.radiance)
+            }),
+            image("radiance::counts_paths_segments_and_energy", move || {
+                radiance::counts_paths_segments_and_energy(s.radiance)
+            }),
+            image("radiance::emitters_shine_from_their_front_only", move || {
+                radiance::emitters_shine_from_their_front_only(s.radiance)
+            }),
+            image("radiance::agrees_with_step_05_on_the_cornell_box", move || {
+                radiance::agrees_with_step_05_on_the_cornell_box(s.radiance)
+            }),
+            image("radiance::finds_the_caustic_under_the_glass_sphere", move || {
+                radiance::finds_the_caustic_under_the_glass_sphere(s.radiance)
+            }),
+        ]
+    }
+
+    fn changed(&self) -> PartSet {
+        self.changed
+    }
+
+    fn trace() -> &'static Trace {
+        static TRACE: OnceLock<Trace> = OnceLock::new();
+        TRACE.get_or_init(|| Trace::record(&CALLS, Step06::of::<Traced>().checks()))
+    }
+}
+
 /// A student with a mistake in `scatter` or `radiance` only.
 macro_rules! students {
     ($($(#[$doc:meta])* $name:ident: $const:ident = $variant:ident::$value:ident;)*) => {
@@ -280,17 +441,13 @@ pub mod mutants {
     /// wrong: the formula for the ray's direction applied to `wo`).
     pub struct ReflectThroughTheSurface;
     impl Student for ReflectThroughTheSurface {
-        fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
-            wo - 2.0 * wo.dot(n) * n
-        }
+        const REFLECT: Reflect = |wo, n| wo - 2.0 * wo.dot(n) * n;
     }
 
     /// `reflect` without the factor 2 on the normal part.
     pub struct ReflectWithoutTheTwo;
     impl Student for ReflectWithoutTheTwo {
-        fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
-            -wo + wo.dot(n) * n
-        }
+        const REFLECT: Reflect = |wo, n| -wo + wo.dot(n) * n;
     }
 
     // ---- refract ------------------------------------------------------------------------------
@@ -298,33 +455,31 @@ pub mod mutants {
     /// `refract` with the ratio of the indices inverted (η_t / η_i).
     pub struct RefractEtaInverted;
     impl Student for RefractEtaInverted {
-        fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
-            refract(wo, n, 1.0 / eta)
-        }
+        const REFRACT: Refract = |wo, n, eta| refract(wo, n, 1.0 / eta);
     }
 
     /// `refract` without the test for total internal reflection: the square root of a negative
     /// number, a NaN direction.
     pub struct RefractNanUnderTotalInternalReflection;
     impl Student for RefractNanUnderTotalInternalReflection {
-        fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+        const REFRACT: Refract = |wo, n, eta| {
             let cos_i = wo.dot(n);
             let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
             let cos_t = (1.0 - sin2_t).sqrt();
             Some(-eta * wo + (eta * cos_i - cos_t) * n)
-        }
+        };
     }
 
     /// `refract` refracting anyway under total internal reflection (`sin² θ_t` clamped to 1:
     /// a direction along the surface).
     pub struct RefractAnywayUnderTotalInternalReflection;
     impl Student for RefractAnywayUnderTotalInternalReflection {
-        fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+        const REFRACT: Refract = |wo, n, eta| {
             let cos_i = wo.dot(n);
             let sin2_t = (eta * eta * (1.0 - cos_i * cos_i).max(0.0)).min(1.0);
             let cos_t = (1.0 - sin2_t).sqrt();
             Some((-eta * wo + (eta * cos_i - cos_t) * n).normalize())
-        }
+        };
     }
 
     // ---- fresnel_dielectric -------------------------------------------------------------------
@@ -332,7 +487,7 @@ pub mod mutants {
     /// Fresnel with the indices swapped in Snell's law (`sin θ_t = η_t / η_i sin θ_i`).
     pub struct FresnelIndicesSwappedInSnell;
     impl Student for FresnelIndicesSwappedInSnell {
-        fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
+        const FRESNEL: Fresnel = |cos_i, eta_i, eta_t| {
             let cos_i = cos_i.clamp(0.0, 1.0);
             let sin_t = eta_t / eta_i * (1.0 - cos_i * cos_i).max(0.0).sqrt();
             if sin_t >= 1.0 {
@@ -342,14 +497,14 @@ pub mod mutants {
             let rs = (eta_i * cos_i - eta_t * cos_t) / (eta_i * cos_i + eta_t * cos_t);
             let rp = (eta_t * cos_i - eta_i * cos_t) / (eta_t * cos_i + eta_i * cos_t);
             0.5 * (rs * rs + rp * rp)
-        }
+        };
     }
 
     /// Fresnel with the transmitted cosine where the incident one belongs in `r_p` (and the
     /// reverse).
     pub struct FresnelCosinesExchangedInRp;
     impl Student for FresnelCosinesExchangedInRp {
-        fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
+        const FRESNEL: Fresnel = |cos_i, eta_i, eta_t| {
             let cos_i = cos_i.clamp(0.0, 1.0);
             let sin_t = eta_i / eta_t * (1.0 - cos_i * cos_i).max(0.0).sqrt();
             if sin_t >= 1.0 {
@@ -359,24 +514,22 @@ pub mod mutants {
             let rs = (eta_i * cos_i - eta_t * cos_t) / (eta_i * cos_i + eta_t * cos_t);
             let rp = (eta_t * cos_t - eta_i * cos_i) / (eta_t * cos_t + eta_i * cos_i);
             0.5 * (rs * rs + rp * rp)
-        }
+        };
     }
 
     /// Schlick's approximation `r0 + (1 - r0)(1 - cos θ)^5`, done well (with the larger angle's
     /// cosine, and total internal reflection), where the lesson asks for Fresnel's equations.
     pub struct FresnelSchlick;
     impl Student for FresnelSchlick {
-        fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
-            schlick(cos_i, eta_i, eta_t, ((eta_i - eta_t) / (eta_i + eta_t)).powi(2))
-        }
+        const FRESNEL: Fresnel =
+            |cos_i, eta_i, eta_t| schlick(cos_i, eta_i, eta_t, ((eta_i - eta_t) / (eta_i + eta_t)).powi(2));
     }
 
     /// Schlick's approximation with `r0` not squared.
     pub struct FresnelSchlickR0NotSquared;
     impl Student for FresnelSchlickR0NotSquared {
-        fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
-            schlick(cos_i, eta_i, eta_t, ((eta_i - eta_t) / (eta_i + eta_t)).abs())
-        }
+        const FRESNEL: Fresnel =
+            |cos_i, eta_i, eta_t| schlick(cos_i, eta_i, eta_t, ((eta_i - eta_t) / (eta_i + eta_t)).abs());
     }
 
     fn schlick(cos_i: f32, eta_i: f32, eta_t: f32, r0: f32) -> f32 {
@@ -393,14 +546,14 @@ pub mod mutants {
     /// angle).
     pub struct FresnelNanUnderTotalInternalReflection;
     impl Student for FresnelNanUnderTotalInternalReflection {
-        fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
+        const FRESNEL: Fresnel = |cos_i, eta_i, eta_t| {
             let cos_i = cos_i.clamp(0.0, 1.0);
             let sin_t = eta_i / eta_t * (1.0 - cos_i * cos_i).max(0.0).sqrt();
             let cos_t = (1.0 - sin_t * sin_t).sqrt();
             let rs = (eta_i * cos_i - eta_t * cos_t) / (eta_i * cos_i + eta_t * cos_t);
             let rp = (eta_t * cos_i - eta_i * cos_t) / (eta_t * cos_i + eta_i * cos_t);
             0.5 * (rs * rs + rp * rp)
-        }
+        };
     }
 
     // ---- scatter and radiance -----------------------------------------------------------------
@@ -450,27 +603,27 @@ pub mod alternatives {
     /// `reflect` from the parts of `wo` along the normal and in the surface's plane.
     pub struct ReflectByParts;
     impl Student for ReflectByParts {
-        fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
+        const REFLECT: Reflect = |wo, n| {
             let along = wo.dot(n) * n;
             along - (wo - along)
-        }
+        };
     }
 
     /// `refract` from the tangent part: scaled by `eta` and reversed, the normal part from the
     /// unit length.
     pub struct RefractByParts;
     impl Student for RefractByParts {
-        fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+        const REFRACT: Refract = |wo, n, eta| {
             let tangent = -eta * (wo - wo.dot(n) * n);
             let sin2_t = tangent.length_squared();
             (sin2_t <= 1.0).then(|| tangent - (1.0 - sin2_t).sqrt() * n)
-        }
+        };
     }
 
     /// Fresnel's equations written with the relative index `η = η_t / η_i` (as pbrt does).
     pub struct FresnelRelativeIndex;
     impl Student for FresnelRelativeIndex {
-        fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
+        const FRESNEL: Fresnel = |cos_i, eta_i, eta_t| {
             let eta = eta_t / eta_i;
             let cos_i = cos_i.clamp(0.0, 1.0);
             let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
@@ -481,7 +634,7 @@ pub mod alternatives {
             let parallel = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
             let perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
             (parallel * parallel + perpendicular * perpendicular) / 2.0
-        }
+        };
     }
 
     students! {

@@ -1,44 +1,12 @@
 //! Step 01's catalogue: planted mistakes in `pixel_centre`, `pixel_offset` and `jittered_offset`,
 //! each of which some check of step 01 must catch, and other correct ways to write them, which
 //! every check must accept. Each mutant is step 01's solution with one mistake; `cargo test -p
-//! trax-catalogue --test step01 -- --nocapture` prints which checks catch each.
+//! trax-catalogue --test step01 -- --nocapture` prints which checks catch each, and the table of
+//! their levels. The checks are listed in `trax_catalogue::step01`.
 
-#[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
-mod checks;
-
-use step01_pixel_sampling::{PIXEL_SAMPLING, PixelSampling, pixel_offset};
-use trax_catalogue::{Check, assert_accepted, assert_caught, check, verdict};
-
-type Checks<'a> = Vec<Check<'a>>;
-
-/// Every check of step 01, on `s`.
-fn all_checks(s: &PixelSampling) -> Checks<'_> {
-    vec![
-        check("pixel_centre_is_the_middle_of_the_pixel", move || checks::pixel_centre_is_the_middle_of_the_pixel(s)),
-        check("pixel_offset_stays_in_the_pixel", move || checks::pixel_offset_stays_in_the_pixel(s)),
-        check("pixel_offset_is_uniform_over_the_pixel", move || checks::pixel_offset_is_uniform_over_the_pixel(s)),
-        check("the_kernel_samples_the_whole_pixel", move || checks::the_kernel_samples_the_whole_pixel(s)),
-        check("jittered_offset_gives_each_stratum_one_sample", move || {
-            checks::jittered_offset_gives_each_stratum_one_sample(s)
-        }),
-        check("jittered_offset_is_uniform_within_each_stratum", move || {
-            checks::jittered_offset_is_uniform_within_each_stratum(s)
-        }),
-    ]
-}
-
-/// Asserts that `mutant` fails at least one of step 01's checks, and in particular each of
-/// `expected`, the checks written to catch that mistake.
-fn caught(name: &str, mutant: PixelSampling, expected: &[&str]) {
-    for (check, run) in all_checks(&mutant).into_iter().filter(|(n, _)| expected.contains(n)) {
-        assert!(verdict(run).failed(), "mutant `{name}` passes `{check}`, a check meant to catch it");
-    }
-    assert_caught(name, all_checks(&mutant));
-}
-
-fn accepted(name: &str, alternative: PixelSampling) {
-    assert_accepted(name, all_checks(&alternative));
-}
+use step01_pixel_sampling::{PixelSampling, pixel_offset};
+use trax_catalogue::step01::REFERENCE;
+use trax_catalogue::{Tally, assert_accepted, assert_reference_passes};
 
 // ---- pixel_centre ------------------------------------------------------------------------------
 
@@ -128,128 +96,84 @@ fn jittered_one_number(index: u32, k: u32, u1: f32, _u2: f32, inv_width: f32, in
 }
 
 fn with_centre(f: fn(u32, u32, u32, u32) -> (f32, f32)) -> PixelSampling {
-    PixelSampling { pixel_centre: f, ..PIXEL_SAMPLING }
+    PixelSampling { pixel_centre: f, ..REFERENCE }
 }
 
 fn with_offset(f: fn(f32, f32, f32, f32) -> (f32, f32)) -> PixelSampling {
-    PixelSampling { pixel_offset: f, ..PIXEL_SAMPLING }
+    PixelSampling { pixel_offset: f, ..REFERENCE }
 }
 
 fn with_jittered(f: fn(u32, u32, f32, f32, f32, f32) -> (f32, f32)) -> PixelSampling {
-    PixelSampling { jittered_offset: f, ..PIXEL_SAMPLING }
+    PixelSampling { jittered_offset: f, ..REFERENCE }
 }
 
 #[test]
 fn the_solution_passes_every_check() {
-    accepted("step 01's solution", PIXEL_SAMPLING);
+    assert_reference_passes::<PixelSampling>("step 01's solution");
 }
 
 #[test]
-fn a_centre_at_the_pixels_corner_is_caught() {
-    caught(
-        "pixel_centre without + 1/2",
-        with_centre(centre_at_the_corner),
-        &["pixel_centre_is_the_middle_of_the_pixel"],
-    );
-}
-
-#[test]
-fn a_centre_with_rows_for_columns_is_caught() {
-    caught(
-        "pixel_centre with i and j swapped",
-        with_centre(centre_rows_for_columns),
-        &["pixel_centre_is_the_middle_of_the_pixel"],
-    );
-}
-
-#[test]
-fn a_centre_with_width_for_height_is_caught() {
-    caught(
-        "pixel_centre with W and H swapped",
-        with_centre(centre_width_for_height),
-        &["pixel_centre_is_the_middle_of_the_pixel"],
-    );
-}
-
-#[test]
-fn a_centre_with_an_integer_half_width_is_caught() {
-    caught(
-        "pixel_centre with W/2 in integers",
-        with_centre(centre_integer_half),
-        &["pixel_centre_is_the_middle_of_the_pixel"],
-    );
-}
-
-#[test]
-fn an_offset_without_the_half_is_caught() {
-    caught(
-        "pixel_offset without - 0.5",
-        with_offset(offset_without_the_half),
-        &["pixel_offset_stays_in_the_pixel", "the_kernel_samples_the_whole_pixel"],
-    );
-}
-
-#[test]
-fn an_offset_without_the_two_is_caught() {
-    caught(
-        "pixel_offset without * 2",
-        with_offset(offset_without_the_two),
-        &["pixel_offset_stays_in_the_pixel", "the_kernel_samples_the_whole_pixel"],
-    );
-}
-
-#[test]
-fn an_offset_with_the_sizes_swapped_is_caught() {
-    caught(
-        "pixel_offset with 1/W and 1/H swapped",
-        with_offset(offset_sizes_swapped),
-        &["pixel_offset_stays_in_the_pixel"],
-    );
-}
-
-#[test]
-fn an_offset_from_one_number_is_caught() {
-    caught(
-        "pixel_offset with u1 for both axes",
-        with_offset(offset_one_number),
-        &["pixel_offset_is_uniform_over_the_pixel"],
-    );
-}
-
-#[test]
-fn jittered_samples_at_the_strata_centres_are_caught() {
-    caught(
-        "jittered_offset at the strata's centres",
-        with_jittered(jittered_at_the_centres),
-        &["jittered_offset_is_uniform_within_each_stratum"],
-    );
-}
-
-#[test]
-fn jittered_strata_on_the_diagonal_are_caught() {
-    caught(
-        "jittered_offset with both strata coordinates from index % k",
-        with_jittered(jittered_strata_on_the_diagonal),
-        &["jittered_offset_gives_each_stratum_one_sample"],
-    );
-}
-
-#[test]
-fn jittered_samples_not_shrunk_to_the_stratum_are_caught() {
-    caught(
-        "jittered_offset with u not divided by k",
-        with_jittered(jittered_not_shrunk),
-        &["jittered_offset_gives_each_stratum_one_sample"],
-    );
-}
-
-#[test]
-fn jittered_samples_from_one_number_are_caught() {
-    caught(
-        "jittered_offset with u1 for both axes",
-        with_jittered(jittered_one_number),
-        &["jittered_offset_is_uniform_within_each_stratum"],
-    );
+fn every_mutant_is_caught() {
+    let mut tally = Tally::new("step 01");
+    tally.caught_meant(&[
+        ("pixel_centre without + 1/2", with_centre(centre_at_the_corner), &["pixel_centre_is_the_middle_of_the_pixel"]),
+        (
+            "pixel_centre with i and j swapped",
+            with_centre(centre_rows_for_columns),
+            &["pixel_centre_is_the_middle_of_the_pixel"],
+        ),
+        (
+            "pixel_centre with W and H swapped",
+            with_centre(centre_width_for_height),
+            &["pixel_centre_is_the_middle_of_the_pixel"],
+        ),
+        (
+            "pixel_centre with W/2 in integers",
+            with_centre(centre_integer_half),
+            &["pixel_centre_is_the_middle_of_the_pixel"],
+        ),
+        (
+            "pixel_offset without - 0.5",
+            with_offset(offset_without_the_half),
+            &["pixel_offset_stays_in_the_pixel", "the_kernel_samples_the_whole_pixel"],
+        ),
+        (
+            "pixel_offset without * 2",
+            with_offset(offset_without_the_two),
+            &["pixel_offset_stays_in_the_pixel", "the_kernel_samples_the_whole_pixel"],
+        ),
+        (
+            "pixel_offset with 1/W and 1/H swapped",
+            with_offset(offset_sizes_swapped),
+            &["pixel_offset_stays_in_the_pixel"],
+        ),
+        (
+            "pixel_offset with u1 for both axes",
+            with_offset(offset_one_number),
+            &["pixel_offset_is_uniform_over_the_pixel"],
+        ),
+        (
+            "jittered_offset at the strata's centres",
+            with_jittered(jittered_at_the_centres),
+            &["jittered_offset_is_uniform_within_each_stratum"],
+        ),
+        (
+            "jittered_offset with both strata coordinates from index % k",
+            with_jittered(jittered_strata_on_the_diagonal),
+            &["jittered_offset_gives_each_stratum_one_sample"],
+        ),
+        (
+            "jittered_offset with u not divided by k",
+            with_jittered(jittered_not_shrunk),
+            &["jittered_offset_gives_each_stratum_one_sample"],
+        ),
+        (
+            "jittered_offset with u1 for both axes",
+            with_jittered(jittered_one_number),
+            &["jittered_offset_is_uniform_within_each_stratum"],
+        ),
+    ]);
+    tally.print();
 }
 
 // ---- correct alternatives ----------------------------------------------------------------------
@@ -289,20 +213,20 @@ fn jittered_reversed(index: u32, k: u32, u1: f32, u2: f32, inv_width: f32, inv_h
 
 #[test]
 fn a_centre_from_the_pixels_edges_is_accepted() {
-    accepted("pixel_centre as -1 + (2j + 1)/W", with_centre(centre_from_the_edges));
+    assert_accepted("pixel_centre as -1 + (2j + 1)/W", with_centre(centre_from_the_edges));
 }
 
 #[test]
 fn a_mirrored_offset_drawing_v_before_u_is_accepted() {
-    accepted("pixel_offset mirrored, u2 for x", with_offset(offset_mirrored_v_before_u));
+    assert_accepted("pixel_offset mirrored, u2 for x", with_offset(offset_mirrored_v_before_u));
 }
 
 #[test]
 fn jittered_strata_column_by_column_drawing_v_before_u_are_accepted() {
-    accepted("jittered_offset column-major, u2 for x", with_jittered(jittered_column_major_v_before_u));
+    assert_accepted("jittered_offset column-major, u2 for x", with_jittered(jittered_column_major_v_before_u));
 }
 
 #[test]
 fn jittered_strata_in_reverse_order_are_accepted() {
-    accepted("jittered_offset in reverse order", with_jittered(jittered_reversed));
+    assert_accepted("jittered_offset in reverse order", with_jittered(jittered_reversed));
 }

@@ -2,97 +2,28 @@
 //! `Filter::weight`, each of which some check of step 02 must catch and no check of step 01 may
 //! blame, and other correct ways to write them, which every check of step 02 must accept. Each
 //! mutant is step 02's solution with one mistake; `cargo test -p trax-catalogue --test step02 --
-//! --nocapture` prints which checks catch each.
-
-#[path = "../../steps/02-box-filter/tests/checks/mod.rs"]
-mod checks;
-#[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
-mod step01_checks;
+//! --nocapture` prints which checks catch each, and the table of their levels. The checks are
+//! listed in `trax_catalogue::step02`.
 
 use glam::Vec3;
-use step01_pixel_sampling::{PIXEL_SAMPLING, jittered_sample, pixel_centre, random_sample};
-use step02_box_filter::{FILTERING, Filter, Filtering, gaussian_norm};
-use trax_catalogue::{Check, assert_accepted, assert_caught, assert_not_blamed_on, check, verdict};
+use step01_pixel_sampling::{jittered_sample, pixel_centre, random_sample};
+use step02_box_filter::{Filter, Filtering, gaussian_norm};
+use trax_catalogue::step02::REFERENCE;
+use trax_catalogue::{Tally, assert_accepted, assert_not_blamed_on_steps_before, assert_reference_passes};
 use trax_sim::prelude::*;
 
-type Checks<'a> = Vec<Check<'a>>;
 type Shade<'s> = &'s mut dyn FnMut(&mut ThreadContext, &Ray) -> Vec3;
 
-/// Every check of step 02, on `f`.
-fn all_checks(f: &Filtering) -> Checks<'_> {
-    vec![
-        check("box_filter_averages_num_samples_samples_of_the_pixel", move || {
-            checks::box_filter_averages_num_samples_samples_of_the_pixel(f)
-        }),
-        check("box_filter_gives_a_half_covered_pixel_its_binomial_spread", move || {
-            checks::box_filter_gives_a_half_covered_pixel_its_binomial_spread(f)
-        }),
-        check("box_filter_jittered_averages_one_sample_a_stratum", move || {
-            checks::box_filter_jittered_averages_one_sample_a_stratum(f)
-        }),
-        check("box_filter_jittered_gives_a_half_covered_pixel_its_spread", move || {
-            checks::box_filter_jittered_gives_a_half_covered_pixel_its_spread(f)
-        }),
-        check("filter_weight_vanishes_at_the_radius_and_integrates_to_one", move || {
-            checks::filter_weight_vanishes_at_the_radius_and_integrates_to_one(f)
-        }),
-        check("filter_weight_has_the_lectures_shapes", move || checks::filter_weight_has_the_lectures_shapes(f)),
-        check("filter_weight_counts_each_box_sample_in_its_own_pixel", move || {
-            checks::filter_weight_counts_each_box_sample_in_its_own_pixel(f)
-        }),
-        check("splat_filters_reproduce_a_constant", move || checks::splat_filters_reproduce_a_constant(f)),
-        check("box_splat_gives_the_box_filters_image", move || checks::box_splat_gives_the_box_filters_image(f)),
-        check("tent_and_gaussian_spill_an_edge_into_the_next_pixel", move || {
-            checks::tent_and_gaussian_spill_an_edge_into_the_next_pixel(f)
-        }),
-    ]
-}
-
-/// Every check of step 01, on step 01's solution: what step 02 builds on.
-fn step01_checks() -> Checks<'static> {
-    let s = &PIXEL_SAMPLING;
-    vec![
-        check("pixel_centre_is_the_middle_of_the_pixel", move || {
-            step01_checks::pixel_centre_is_the_middle_of_the_pixel(s)
-        }),
-        check("pixel_offset_stays_in_the_pixel", move || step01_checks::pixel_offset_stays_in_the_pixel(s)),
-        check("pixel_offset_is_uniform_over_the_pixel", move || {
-            step01_checks::pixel_offset_is_uniform_over_the_pixel(s)
-        }),
-        check("the_kernel_samples_the_whole_pixel", move || step01_checks::the_kernel_samples_the_whole_pixel(s)),
-        check("jittered_offset_gives_each_stratum_one_sample", move || {
-            step01_checks::jittered_offset_gives_each_stratum_one_sample(s)
-        }),
-        check("jittered_offset_is_uniform_within_each_stratum", move || {
-            step01_checks::jittered_offset_is_uniform_within_each_stratum(s)
-        }),
-    ]
-}
-
-/// Asserts that `mutant` fails each of `expected` (the checks written to catch that mistake) and
-/// so at least one check of step 02, and that step 01's checks do not blame it.
-fn caught(name: &str, mutant: Filtering, expected: &[&str]) {
-    for (check, run) in all_checks(&mutant).into_iter().filter(|(n, _)| expected.contains(n)) {
-        assert!(verdict(run).failed(), "mutant `{name}` passes `{check}`, a check meant to catch it");
-    }
-    assert_caught(name, all_checks(&mutant));
-    assert_not_blamed_on("step 01", name, step01_checks());
-}
-
-fn accepted(name: &str, alternative: Filtering) {
-    assert_accepted(name, all_checks(&alternative));
-}
-
 fn with_box(box_filter: step02_box_filter::BoxFilterFn) -> Filtering {
-    Filtering { box_filter, ..FILTERING }
+    Filtering { box_filter, ..REFERENCE }
 }
 
 fn with_jittered(box_filter_jittered: step02_box_filter::BoxFilterFn) -> Filtering {
-    Filtering { box_filter_jittered, ..FILTERING }
+    Filtering { box_filter_jittered, ..REFERENCE }
 }
 
 fn with_weight(weight: fn(&Filter, f32, f32) -> f32) -> Filtering {
-    Filtering { weight, ..FILTERING }
+    Filtering { weight, ..REFERENCE }
 }
 
 // ---- box_filter --------------------------------------------------------------------------------
@@ -273,169 +204,119 @@ fn weight_gaussian_not_lowered(filter: &Filter, dx: f32, dy: f32) -> f32 {
 
 #[test]
 fn the_solution_passes_every_check() {
-    accepted("step 02's solution", FILTERING);
+    assert_reference_passes::<Filtering>("step 02's solution");
 }
 
 #[test]
-fn a_box_filter_over_n_plus_one_is_caught() {
-    caught(
-        "box_filter dividing by n + 1",
-        with_box(box_over_n_plus_one),
-        &[
-            "box_filter_averages_num_samples_samples_of_the_pixel",
-            "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
-        ],
-    );
+fn every_mutant_is_caught() {
+    let mut tally = Tally::new("step 02");
+    tally.caught_meant(&[
+        (
+            "box_filter dividing by n + 1",
+            with_box(box_over_n_plus_one),
+            &[
+                "box_filter_averages_num_samples_samples_of_the_pixel",
+                "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
+            ],
+        ),
+        (
+            "box_filter dividing by n - 1",
+            with_box(box_over_n_minus_one),
+            &[
+                "box_filter_averages_num_samples_samples_of_the_pixel",
+                "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
+            ],
+        ),
+        (
+            "box_filter not dividing",
+            with_box(box_not_divided),
+            &["box_filter_averages_num_samples_samples_of_the_pixel"],
+        ),
+        (
+            "box_filter over 0..=n",
+            with_box(box_one_sample_too_many),
+            &["box_filter_averages_num_samples_samples_of_the_pixel"],
+        ),
+        (
+            "box_filter with the random point drawn before the loop",
+            with_box(box_one_point),
+            &[
+                "box_filter_averages_num_samples_samples_of_the_pixel",
+                "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
+            ],
+        ),
+        (
+            "box_filter through the pixel's centre",
+            with_box(box_through_the_centre),
+            &[
+                "box_filter_averages_num_samples_samples_of_the_pixel",
+                "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
+            ],
+        ),
+        (
+            "box_filter_jittered dividing by num_samples",
+            with_jittered(jittered_over_num_samples),
+            &[
+                "box_filter_jittered_averages_one_sample_a_stratum",
+                "box_filter_jittered_gives_a_half_covered_pixel_its_spread",
+            ],
+        ),
+        (
+            "box_filter_jittered with k = ceil(sqrt(n))",
+            with_jittered(jittered_k_rounded_up),
+            &["box_filter_jittered_averages_one_sample_a_stratum"],
+        ),
+        (
+            "box_filter_jittered with random_sample",
+            with_jittered(jittered_not_stratified),
+            &[
+                "box_filter_jittered_averages_one_sample_a_stratum",
+                "box_filter_jittered_gives_a_half_covered_pixel_its_spread",
+            ],
+        ),
+        (
+            "Filter::weight with the box |d| < 1/2",
+            with_weight(weight_open_box),
+            &["filter_weight_has_the_lectures_shapes", "filter_weight_counts_each_box_sample_in_its_own_pixel"],
+        ),
+        (
+            "Filter::weight with the box |d| <= 1/2",
+            with_weight(weight_closed_box),
+            &["filter_weight_has_the_lectures_shapes", "filter_weight_counts_each_box_sample_in_its_own_pixel"],
+        ),
+        (
+            "Filter::weight with the tent without 1/r²",
+            with_weight(weight_tent_not_normalised),
+            &["filter_weight_vanishes_at_the_radius_and_integrates_to_one"],
+        ),
+        (
+            "Filter::weight with a pyramid for the tent",
+            with_weight(weight_pyramid),
+            &["filter_weight_vanishes_at_the_radius_and_integrates_to_one", "filter_weight_has_the_lectures_shapes"],
+        ),
+        (
+            "Filter::weight with the tent of dx alone",
+            with_weight(weight_tent_of_dx),
+            &["filter_weight_vanishes_at_the_radius_and_integrates_to_one", "filter_weight_has_the_lectures_shapes"],
+        ),
+        (
+            "Filter::weight with σ² for 2σ²",
+            with_weight(weight_gaussian_too_narrow),
+            &["filter_weight_has_the_lectures_shapes", "tent_and_gaussian_spill_an_edge_into_the_next_pixel"],
+        ),
+        (
+            "Filter::weight with the Gaussian not lowered by its value at the radius",
+            with_weight(weight_gaussian_not_lowered),
+            &["filter_weight_vanishes_at_the_radius_and_integrates_to_one"],
+        ),
+    ]);
+    tally.print();
 }
 
+/// Step 01's checks, on step 01's reference: what step 02 builds on.
 #[test]
-fn a_box_filter_over_n_minus_one_is_caught() {
-    caught(
-        "box_filter dividing by n - 1",
-        with_box(box_over_n_minus_one),
-        &[
-            "box_filter_averages_num_samples_samples_of_the_pixel",
-            "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
-        ],
-    );
-}
-
-#[test]
-fn a_box_filter_that_does_not_divide_is_caught() {
-    caught(
-        "box_filter not dividing",
-        with_box(box_not_divided),
-        &["box_filter_averages_num_samples_samples_of_the_pixel"],
-    );
-}
-
-#[test]
-fn a_box_filter_with_one_sample_too_many_is_caught() {
-    caught(
-        "box_filter over 0..=n",
-        with_box(box_one_sample_too_many),
-        &["box_filter_averages_num_samples_samples_of_the_pixel"],
-    );
-}
-
-#[test]
-fn a_box_filter_shading_one_point_n_times_is_caught() {
-    caught(
-        "box_filter with the random point drawn before the loop",
-        with_box(box_one_point),
-        &[
-            "box_filter_averages_num_samples_samples_of_the_pixel",
-            "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
-        ],
-    );
-}
-
-#[test]
-fn a_box_filter_through_the_centre_is_caught() {
-    caught(
-        "box_filter through the pixel's centre",
-        with_box(box_through_the_centre),
-        &[
-            "box_filter_averages_num_samples_samples_of_the_pixel",
-            "box_filter_gives_a_half_covered_pixel_its_binomial_spread",
-        ],
-    );
-}
-
-#[test]
-fn a_jittered_filter_over_num_samples_is_caught() {
-    caught(
-        "box_filter_jittered dividing by num_samples",
-        with_jittered(jittered_over_num_samples),
-        &[
-            "box_filter_jittered_averages_one_sample_a_stratum",
-            "box_filter_jittered_gives_a_half_covered_pixel_its_spread",
-        ],
-    );
-}
-
-#[test]
-fn a_jittered_filter_with_k_rounded_up_is_caught() {
-    caught(
-        "box_filter_jittered with k = ceil(sqrt(n))",
-        with_jittered(jittered_k_rounded_up),
-        &["box_filter_jittered_averages_one_sample_a_stratum"],
-    );
-}
-
-#[test]
-fn a_jittered_filter_that_is_not_stratified_is_caught() {
-    caught(
-        "box_filter_jittered with random_sample",
-        with_jittered(jittered_not_stratified),
-        &[
-            "box_filter_jittered_averages_one_sample_a_stratum",
-            "box_filter_jittered_gives_a_half_covered_pixel_its_spread",
-        ],
-    );
-}
-
-#[test]
-fn an_open_box_weight_is_caught() {
-    caught(
-        "Filter::weight with the box |d| < 1/2",
-        with_weight(weight_open_box),
-        &["filter_weight_has_the_lectures_shapes", "filter_weight_counts_each_box_sample_in_its_own_pixel"],
-    );
-}
-
-#[test]
-fn a_closed_box_weight_is_caught() {
-    caught(
-        "Filter::weight with the box |d| <= 1/2",
-        with_weight(weight_closed_box),
-        &["filter_weight_has_the_lectures_shapes", "filter_weight_counts_each_box_sample_in_its_own_pixel"],
-    );
-}
-
-#[test]
-fn a_tent_weight_without_its_normalisation_is_caught() {
-    caught(
-        "Filter::weight with the tent without 1/r²",
-        with_weight(weight_tent_not_normalised),
-        &["filter_weight_vanishes_at_the_radius_and_integrates_to_one"],
-    );
-}
-
-#[test]
-fn a_pyramid_for_a_tent_is_caught() {
-    caught(
-        "Filter::weight with a pyramid for the tent",
-        with_weight(weight_pyramid),
-        &["filter_weight_vanishes_at_the_radius_and_integrates_to_one", "filter_weight_has_the_lectures_shapes"],
-    );
-}
-
-#[test]
-fn a_tent_weight_ignoring_dy_is_caught() {
-    caught(
-        "Filter::weight with the tent of dx alone",
-        with_weight(weight_tent_of_dx),
-        &["filter_weight_vanishes_at_the_radius_and_integrates_to_one", "filter_weight_has_the_lectures_shapes"],
-    );
-}
-
-#[test]
-fn a_gaussian_weight_too_narrow_is_caught() {
-    caught(
-        "Filter::weight with σ² for 2σ²",
-        with_weight(weight_gaussian_too_narrow),
-        &["filter_weight_has_the_lectures_shapes", "tent_and_gaussian_spill_an_edge_into_the_next_pixel"],
-    );
-}
-
-#[test]
-fn a_gaussian_weight_not_lowered_is_caught() {
-    caught(
-        "Filter::weight with the Gaussian not lowered by its value at the radius",
-        with_weight(weight_gaussian_not_lowered),
-        &["filter_weight_vanishes_at_the_radius_and_integrates_to_one"],
-    );
+fn no_mutant_is_blamed_on_an_earlier_step() {
+    assert_not_blamed_on_steps_before(2, "every step-02 mutant");
 }
 
 // ---- correct alternatives ----------------------------------------------------------------------
@@ -505,20 +386,20 @@ fn weight_in_f64(filter: &Filter, dx: f32, dy: f32) -> f32 {
 
 #[test]
 fn a_box_filter_keeping_a_running_mean_is_accepted() {
-    accepted("box_filter with a running mean", with_box(box_running_mean));
+    assert_accepted("box_filter with a running mean", with_box(box_running_mean));
 }
 
 #[test]
 fn a_box_filter_drawing_its_points_first_is_accepted() {
-    accepted("box_filter drawing its points first, summing in f64", with_box(box_points_first_in_f64));
+    assert_accepted("box_filter drawing its points first, summing in f64", with_box(box_points_first_in_f64));
 }
 
 #[test]
 fn a_jittered_filter_visiting_the_strata_in_reverse_is_accepted() {
-    accepted("box_filter_jittered in reverse order", with_jittered(jittered_reversed));
+    assert_accepted("box_filter_jittered in reverse order", with_jittered(jittered_reversed));
 }
 
 #[test]
 fn weights_from_profiles_in_f64_are_accepted() {
-    accepted("Filter::weight from 1D profiles in f64", with_weight(weight_in_f64));
+    assert_accepted("Filter::weight from 1D profiles in f64", with_weight(weight_in_f64));
 }
