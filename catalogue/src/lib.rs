@@ -33,6 +33,18 @@
 //! The cases of one test are judged side by side, on as many threads as the machine has, and
 //! reported in their order.
 
+/// A part of a step's traced reference: `traced!(CALLS, Part::X, REFERENCE.x, (a, b))` is the
+/// closure `|a, b| { CALLS.note(Part::X as usize); (REFERENCE.x)(a, b) }`, the reference's
+/// function after a note of its call.
+macro_rules! traced {
+    ($calls:expr, $part:expr, $reference:expr, ($($arg:ident),*)) => {
+        |$($arg),*| {
+            $calls.note($part as usize);
+            ($reference)($($arg),*)
+        }
+    };
+}
+
 pub mod step01;
 pub mod step02;
 pub mod step03;

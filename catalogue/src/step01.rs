@@ -30,18 +30,9 @@ static CALLS: Calls = Calls::new();
 
 /// The reference, each function noting its calls.
 const TRACED: PixelSampling = PixelSampling {
-    pixel_centre: |i, j, w, h| {
-        CALLS.note(Part::PixelCentre as usize);
-        (PIXEL_SAMPLING.pixel_centre)(i, j, w, h)
-    },
-    pixel_offset: |u1, u2, iw, ih| {
-        CALLS.note(Part::PixelOffset as usize);
-        (PIXEL_SAMPLING.pixel_offset)(u1, u2, iw, ih)
-    },
-    jittered_offset: |index, k, u1, u2, iw, ih| {
-        CALLS.note(Part::JitteredOffset as usize);
-        (PIXEL_SAMPLING.jittered_offset)(index, k, u1, u2, iw, ih)
-    },
+    pixel_centre: traced!(CALLS, Part::PixelCentre, PIXEL_SAMPLING.pixel_centre, (i, j, w, h)),
+    pixel_offset: traced!(CALLS, Part::PixelOffset, PIXEL_SAMPLING.pixel_offset, (u1, u2, iw, ih)),
+    jittered_offset: traced!(CALLS, Part::JitteredOffset, PIXEL_SAMPLING.jittered_offset, (index, k, u1, u2, iw, ih)),
 };
 
 impl Implementation for PixelSampling {

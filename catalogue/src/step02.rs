@@ -30,18 +30,9 @@ static CALLS: Calls = Calls::new();
 
 /// The reference, each function noting its calls.
 const TRACED: Filtering = Filtering {
-    box_filter: |ctx, px, shade| {
-        CALLS.note(Part::BoxFilter as usize);
-        (FILTERING.box_filter)(ctx, px, shade)
-    },
-    box_filter_jittered: |ctx, px, shade| {
-        CALLS.note(Part::BoxFilterJittered as usize);
-        (FILTERING.box_filter_jittered)(ctx, px, shade)
-    },
-    weight: |filter, dx, dy| {
-        CALLS.note(Part::Weight as usize);
-        (FILTERING.weight)(filter, dx, dy)
-    },
+    box_filter: traced!(CALLS, Part::BoxFilter, FILTERING.box_filter, (ctx, px, shade)),
+    box_filter_jittered: traced!(CALLS, Part::BoxFilterJittered, FILTERING.box_filter_jittered, (ctx, px, shade)),
+    weight: traced!(CALLS, Part::Weight, FILTERING.weight, (filter, dx, dy)),
 };
 
 impl Implementation for Filtering {

@@ -42,22 +42,10 @@ static CALLS: Calls = Calls::new();
 
 /// The reference, each function noting its calls.
 const TRACED: Step03 = Step03 {
-    smallest_axis: |n| {
-        CALLS.note(Part::SmallestAxis as usize);
-        (REFERENCE.smallest_axis)(n)
-    },
-    from_normal: |n| {
-        CALLS.note(Part::FromNormal as usize);
-        (REFERENCE.from_normal)(n)
-    },
-    to_world: |b, v| {
-        CALLS.note(Part::ToWorld as usize);
-        (REFERENCE.to_world)(b, v)
-    },
-    to_local: |b, v| {
-        CALLS.note(Part::ToLocal as usize);
-        (REFERENCE.to_local)(b, v)
-    },
+    smallest_axis: traced!(CALLS, Part::SmallestAxis, REFERENCE.smallest_axis, (n)),
+    from_normal: traced!(CALLS, Part::FromNormal, REFERENCE.from_normal, (n)),
+    to_world: traced!(CALLS, Part::ToWorld, REFERENCE.to_world, (b, v)),
+    to_local: traced!(CALLS, Part::ToLocal, REFERENCE.to_local, (b, v)),
 };
 
 impl Implementation for Step03 {

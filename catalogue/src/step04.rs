@@ -132,30 +132,12 @@ static CALLS: Calls = Calls::new();
 /// cosine sampler too, as it would be in a student's code.
 const TRACED: Step04 = Step04 {
     warps: Warps {
-        hemicube: |r| {
-            CALLS.note(Part::Hemicube as usize);
-            (REFERENCE.hemicube)(r)
-        },
-        uniform_pdf: |local| {
-            CALLS.note(Part::UniformPdf as usize);
-            (REFERENCE.uniform_pdf)(local)
-        },
-        disc: |r| {
-            CALLS.note(Part::Disc as usize);
-            (REFERENCE.disc)(r)
-        },
-        project: |u, v| {
-            CALLS.note(Part::Project as usize);
-            (REFERENCE.project)(u, v)
-        },
-        cosine: |r| {
-            CALLS.note(Part::Cosine as usize);
-            (REFERENCE.cosine)(r)
-        },
-        cosine_pdf: |local| {
-            CALLS.note(Part::CosinePdf as usize);
-            (REFERENCE.cosine_pdf)(local)
-        },
+        hemicube: traced!(CALLS, Part::Hemicube, REFERENCE.hemicube, (r)),
+        uniform_pdf: traced!(CALLS, Part::UniformPdf, REFERENCE.uniform_pdf, (local)),
+        disc: traced!(CALLS, Part::Disc, REFERENCE.disc, (r)),
+        project: traced!(CALLS, Part::Project, REFERENCE.project, (u, v)),
+        cosine: traced!(CALLS, Part::Cosine, REFERENCE.cosine, (r)),
+        cosine_pdf: traced!(CALLS, Part::CosinePdf, REFERENCE.cosine_pdf, (local)),
     },
     ao: AoMistake::None,
     note: |part| CALLS.note(part as usize),

@@ -131,46 +131,21 @@ static CALLS: Calls = Calls::new();
 /// The reference, each function noting its calls. The composed functions call the others
 /// through the table they are given, this one, so each call is noted.
 const TRACED: Parts = Parts {
-    sample_triangle: |u1, u2| {
-        CALLS.note(Part::SampleTriangle as usize);
-        (REFERENCE.sample_triangle)(u1, u2)
-    },
-    triangle_pdf: |p0, p1, p2| {
-        CALLS.note(Part::TrianglePdf as usize);
-        (REFERENCE.triangle_pdf)(p0, p1, p2)
-    },
-    emitted: |ke, normal, dir| {
-        CALLS.note(Part::Emitted as usize);
-        (REFERENCE.emitted)(ke, normal, dir)
-    },
-    choose_light: |has_point, has_area, u| {
-        CALLS.note(Part::ChooseLight as usize);
-        (REFERENCE.choose_light)(has_point, has_area, u)
-    },
-    pick_emitter: |ctx, list, count, u| {
-        CALLS.note(Part::PickEmitter as usize);
-        (REFERENCE.pick_emitter)(ctx, list, count, u)
-    },
-    termination: |settings, attenuation, segments, rng| {
-        CALLS.note(Part::Termination as usize);
-        (REFERENCE.termination)(settings, attenuation, segments, rng)
-    },
-    area_light_estimate: |parts, ctx, p, n| {
-        CALLS.note(Part::AreaLightEstimate as usize);
-        (REFERENCE.area_light_estimate)(parts, ctx, p, n)
-    },
-    direct_light_one: |parts, ctx, ray, hit| {
-        CALLS.note(Part::DirectLightOne as usize);
-        (REFERENCE.direct_light_one)(parts, ctx, ray, hit)
-    },
-    radiance: |parts, ctx, ray, settings| {
-        CALLS.note(Part::Radiance as usize);
-        (REFERENCE.radiance)(parts, ctx, ray, settings)
-    },
-    continue_path: |parts, ctx, ray, hit, attenuation, segments, max_depth, settings| {
-        CALLS.note(Part::ContinuePath as usize);
-        (REFERENCE.continue_path)(parts, ctx, ray, hit, attenuation, segments, max_depth, settings)
-    },
+    sample_triangle: traced!(CALLS, Part::SampleTriangle, REFERENCE.sample_triangle, (u1, u2)),
+    triangle_pdf: traced!(CALLS, Part::TrianglePdf, REFERENCE.triangle_pdf, (p0, p1, p2)),
+    emitted: traced!(CALLS, Part::Emitted, REFERENCE.emitted, (ke, normal, dir)),
+    choose_light: traced!(CALLS, Part::ChooseLight, REFERENCE.choose_light, (has_point, has_area, u)),
+    pick_emitter: traced!(CALLS, Part::PickEmitter, REFERENCE.pick_emitter, (ctx, list, count, u)),
+    termination: traced!(CALLS, Part::Termination, REFERENCE.termination, (settings, attenuation, segments, rng)),
+    area_light_estimate: traced!(CALLS, Part::AreaLightEstimate, REFERENCE.area_light_estimate, (parts, ctx, p, n)),
+    direct_light_one: traced!(CALLS, Part::DirectLightOne, REFERENCE.direct_light_one, (parts, ctx, ray, hit)),
+    radiance: traced!(CALLS, Part::Radiance, REFERENCE.radiance, (parts, ctx, ray, settings)),
+    continue_path: traced!(
+        CALLS,
+        Part::ContinuePath,
+        REFERENCE.continue_path,
+        (parts, ctx, ray, hit, attenuation, segments, max_depth, settings)
+    ),
 };
 
 impl Implementation for Parts {

@@ -306,18 +306,9 @@ static CALLS: Calls = Calls::new();
 /// The reference, each function noting its calls.
 struct Traced;
 impl Student for Traced {
-    const REFLECT: Reflect = |wo, n| {
-        Traced::note(Part::Reflect);
-        reflect(wo, n)
-    };
-    const REFRACT: Refract = |wo, n, eta| {
-        Traced::note(Part::Refract);
-        refract(wo, n, eta)
-    };
-    const FRESNEL: Fresnel = |cos_i, eta_i, eta_t| {
-        Traced::note(Part::Fresnel);
-        fresnel_dielectric(cos_i, eta_i, eta_t)
-    };
+    const REFLECT: Reflect = traced!(CALLS, Part::Reflect, reflect, (wo, n));
+    const REFRACT: Refract = traced!(CALLS, Part::Refract, refract, (wo, n, eta));
+    const FRESNEL: Fresnel = traced!(CALLS, Part::Fresnel, fresnel_dielectric, (cos_i, eta_i, eta_t));
     fn note(part: Part) {
         CALLS.note(part as usize);
     }
