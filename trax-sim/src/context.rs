@@ -76,6 +76,12 @@ pub enum KernelFault {
         address: u32,
         region: Region,
     },
+    /// The kernel panicked (an index out of range, a `todo!()`): what it said and where
+    /// ([`crate::panics`]).
+    Panic {
+        pixel: (u32, u32),
+        caught: crate::panics::Caught,
+    },
 }
 
 /// Added to every entry of a timed run's region table, to reach past [`RegionKind::COUNT`].

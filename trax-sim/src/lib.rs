@@ -38,6 +38,7 @@ pub mod machine;
 pub mod memfile;
 pub mod memory;
 pub mod output;
+pub mod panics;
 pub mod ray;
 pub mod rng;
 pub mod runner;

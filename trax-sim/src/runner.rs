@@ -115,6 +115,13 @@ impl std::fmt::Display for RunError {
                  read-only while a kernel runs: store to the framebuffer, the z-buffer or the heap",
                 pixel.0, pixel.1, region.kind, region.start, region.end
             ),
+            RunError::Fault(KernelFault::Panic { pixel, caught }) => {
+                write!(f, "pixel (i={}, j={}): the kernel panicked", pixel.0, pixel.1)?;
+                if let Some(at) = &caught.location {
+                    write!(f, " at {at}")?;
+                }
+                write!(f, ": {}", caught.message)
+            }
             RunError::ThreadPool(e) => write!(f, "cannot start the host threads: {e}"),
             RunError::Cancelled => write!(f, "the render was interrupted"),
         }
@@ -244,7 +251,7 @@ pub fn run_blocks(
                         let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
                         let hw = hardware_thread(machine, p);
                         let mut ctx = ThreadContext::new(machine, &decoded, None, pixel, hw, options.seed, pass);
-                        kernel.shade_pass(&mut ctx, pixel, pass as usize);
+                        shade(kernel, &mut ctx, pixel, pass);
                         ctx.stats.pixels += (pass == 0) as u64;
                         stats.merge(&ctx.stats);
                         output.push_str(&ctx.output);
@@ -295,6 +302,16 @@ pub fn run_blocks(
     Ok(PartialRun { result: RunResult { stats, output, elapsed: start.elapsed(), host_threads }, done })
 }
 
+/// Pass `pass` of `kernel` on `pixel`; a panic in the kernel becomes the pixel's fault (the
+/// first: a fault before it, say a load out of memory that the kernel went on from, stays).
+fn shade(kernel: &dyn Kernel, ctx: &mut ThreadContext<'_>, pixel: Pixel, pass: u64) {
+    if let Err(caught) = crate::panics::shade_caught(|| kernel.shade_pass(ctx, pixel, pass as usize))
+        && ctx.fault.is_none()
+    {
+        ctx.fault = Some(KernelFault::Panic { pixel: (pixel.i, pixel.j), caught });
+    }
+}
+
 /// The pool of `options.threads` host threads (all cores if `None`).
 fn thread_pool(options: &RunOptions) -> Result<rayon::ThreadPool, RunError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
@@ -319,7 +336,7 @@ fn shade_traced(
     let pixel = Pixel { i: (p / w) as u32, j: (p % w) as u32 };
     let hw = hardware_thread(machine, p);
     let mut ctx = ThreadContext::new(machine, decoded, Some(kinds), pixel, hw, seed, pass);
-    kernel.shade_pass(&mut ctx, pixel, pass as usize);
+    shade(kernel, &mut ctx, pixel, pass);
     ctx.stats.pixels += (pass == 0) as u64;
     let trace = ctx.take_trace().unwrap_or_default();
     Shaded { stats: std::mem::take(&mut ctx.stats), output: std::mem::take(&mut ctx.output), fault: ctx.fault, trace }

@@ -302,3 +302,29 @@ fn blocks_run_apart_make_the_run_of_all() {
     let none = run_blocks(&parts, &noisy_kernel, &options, None, &raised, None).unwrap();
     assert!(none.done.iter().all(|d| !d));
 }
+
+/// A kernel that panics (here an index out of range at some pixels) ends the run with a fault
+/// naming the first such pixel in pixel order, the message and the source line, at any host
+/// thread count, and the host's threads survive it.
+#[test]
+fn a_panic_in_the_kernel_is_a_fault_naming_the_first_pixel() {
+    let table = [0.5f32; 4];
+    let line = line!() + 4;
+    let kernel = |ctx: &mut ThreadContext, px: Pixel| {
+        // pixels from (3, 5) on, in raster order, read past the table
+        let k = if px.i * 8 + px.j >= 3 * 8 + 5 { 9 } else { px.j as usize % 4 };
+        let v = table[k];
+        ctx.image().set(px.i, px.j, Vec3::splat(v));
+    };
+    for threads in [1, 2, 8] {
+        let m = cornell(8, 8);
+        let err = run(&m, &kernel, &RunOptions { seed: 1, threads: Some(threads) }, None).unwrap_err().to_string();
+        assert!(err.starts_with("pixel (i=3, j=5): the kernel panicked at "), "{threads} threads: {err}");
+        assert!(err.contains(&format!("runner.rs:{line}:")), "{threads} threads: the line, in {err}");
+        assert!(err.ends_with("index out of bounds: the len is 4 but the index is 9"), "{threads} threads: {err}");
+    }
+    // and the next run on the same threads works
+    let m = cornell(8, 8);
+    run(&m, &|ctx: &mut ThreadContext, px: Pixel| ctx.image().set(px.i, px.j, Vec3::ONE), &RunOptions::default(), None)
+        .unwrap();
+}
