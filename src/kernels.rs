@@ -111,6 +111,14 @@ impl Kernel for Shared {
 }
 
 impl Entry {
+    /// How messages name the kernel: "step 04 (hemisphere-sampling)", or "the 'normals' kernel".
+    pub fn label(&self) -> String {
+        match self.number {
+            Some(n) => format!("step {n:02} ({})", self.name),
+            None => format!("the '{}' kernel", self.name),
+        }
+    }
+
     /// The kernel, set up with `options` if it takes any.
     pub fn kernel(&self, options: &PathOptions) -> Box<dyn Kernel + Sync> {
         match self.source {

@@ -8,14 +8,18 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use trax_sim::context::KernelFault;
 use trax_sim::layout::header;
+use trax_sim::panics::Caught;
 use trax_sim::prelude::*;
 use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_timed};
 
 use super::Ending;
 use super::plan::Plan;
 use crate::accumulate;
+use crate::course::todo::{TODO_PREFIX, build_workspace, describe_panic};
 use crate::error::{Error, Result};
+use crate::kernels::Entry;
 
 /// What the passes of this run did.
 pub(super) struct Ran {
@@ -86,6 +90,10 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
                 ending = Ending::Stopped;
                 break;
             }
+            Err(RunError::Fault(KernelFault::Panic { pixel, caught })) => {
+                bar.finish_and_clear();
+                return Err(kernel_panic(&plan.entry, pixel, &caught));
+            }
             Err(e) => {
                 bar.finish_and_clear();
                 return Err(Error::failed(e.to_string()));
@@ -153,5 +161,60 @@ fn progress_callback(
         bar.set_position(done_before + p.pixels_done);
         let secs = p.elapsed.as_secs_f64().max(1e-9);
         bar.set_message(format!("{:.2} M rays/s", p.rays as f64 / secs / 1e6));
+    }
+}
+
+/// A panic in the kernel, as one error: which step, which pixel, what it said and where (for a
+/// `todo!()`, the function still to write). The render stops before anything is written.
+fn kernel_panic(entry: &Entry, pixel: (u32, u32), caught: &Caught) -> Error {
+    let what = describe_panic(&caught.message, caught.location.as_deref(), build_workspace());
+    let (i, j) = pixel;
+    if caught.message.starts_with(TODO_PREFIX) {
+        Error::failed(format!("{} is not finished: {what}; nothing written", entry.label()))
+    } else {
+        Error::failed(format!("{}: the kernel {what}, at pixel (i={i}, j={j}); nothing written", entry.label()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels;
+
+    fn caught(message: &str, location: &str) -> Caught {
+        Caught { message: message.to_string(), location: Some(location.to_string()) }
+    }
+
+    #[test]
+    fn a_todo_names_the_step_and_the_function_still_to_write() {
+        let entry = kernels::find("1").unwrap();
+        // a line of the step's own source inside `pixel_offset`
+        let file = "steps/01-pixel-sampling/src/lib.rs";
+        let source = std::fs::read_to_string(build_workspace().join(file)).unwrap();
+        let line = source.lines().position(|l| l.contains("pub fn pixel_offset")).unwrap() + 2;
+        let e = kernel_panic(
+            &entry,
+            (0, 0),
+            &caught("not yet implemented: step 01: map the sample", &format!("{file}:{line}:5")),
+        );
+        assert_eq!(e.exit_status(), crate::error::EXIT_FAILURE);
+        assert_eq!(
+            e.message,
+            format!(
+                "step 01 (pixel-sampling) is not finished: `pixel_offset` in {file}:{line} is still todo!() \
+                 (step 01: map the sample); nothing written"
+            )
+        );
+    }
+
+    #[test]
+    fn another_panic_names_the_step_the_pixel_and_the_message() {
+        let entry = kernels::find("5").unwrap();
+        let e = kernel_panic(&entry, (3, 7), &caught("index out of bounds", "trax-sim/src/nowhere.rs:12:3"));
+        assert_eq!(
+            e.message,
+            "step 05 (kajiya-path-tracing): the kernel panicked at trax-sim/src/nowhere.rs:12: index out of bounds, \
+             at pixel (i=3, j=7); nothing written"
+        );
     }
 }
