@@ -45,6 +45,7 @@ macro_rules! traced {
     };
 }
 
+pub mod references;
 pub mod step01;
 pub mod step02;
 pub mod step03;
