@@ -38,7 +38,19 @@ enum Command {
     /// 1 to N kept with --through N), the instructor's files left out
     #[command(after_help = EXIT_STATUS_HELP)]
     Release(course::release::ReleaseArgs),
+    /// Run each step's tests and say where it stands: done, failing (the first failing test),
+    /// not started (the first function still todo!()), timed out or not compiling; with what
+    /// to reread. Exit status 0 only when every step checked is done
+    #[command(after_help = CHECK_HELP)]
+    Check(course::check::CheckArgs),
 }
+
+const CHECK_HELP: &str = "Each step's tests run in a process of their own (cargo test -p STEP --locked), built \
+first, then given --timeout seconds. A failing image check names the blocks that differ and the \
+PNGs it wrote (the z-map: red where your render is brighter than the reference, blue where darker).
+
+Exit status: 0 every step checked is done, 1 a step is not done (or the check could not run), 2 a \
+bad command line.";
 
 /// Raised by the first Ctrl-C: the render stops after the current block and writes what its
 /// finished passes hold. A second Ctrl-C ends the process at once.
@@ -81,6 +93,11 @@ fn run(command: Command) -> Result<()> {
             println!("Wrote {} ({})", args.output.display(), tonemap_cmd::describe(&op));
         }
         Command::Release(args) => print!("{}", course::release::run(&args)?),
+        Command::Check(args) => {
+            if !course::check::run(&args)? {
+                std::process::exit(trax_course::error::EXIT_FAILURE as i32);
+            }
+        }
         Command::Steps => {
             for e in kernels::all() {
                 let key = e.number.map_or(e.name.to_string(), |n| format!("{n:>2}  {}", e.name));
