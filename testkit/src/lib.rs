@@ -10,6 +10,9 @@
 //!   rectangle of the plane, the sphere of directions in `(cos θ, φ)`) with the expected counts
 //!   a pdf gives, and the table of observed against expected counts printed on failure.
 //! - [`image`]: differences of whole images.
+//! - [`image_check`]: a render judged against a reference image by its distribution (per-pixel
+//!   means and standard errors, block by block), with pictures of where it differs; and
+//!   [`references`], the settings of every reference image the steps ship.
 //!
 //! Every statistical test here is deterministic once its samples are: the tests seed their
 //! random streams, so a run gives the same answer every time; the levels are the probability
@@ -17,6 +20,8 @@
 
 pub mod chi2;
 pub mod image;
+pub mod image_check;
+pub mod references;
 pub mod render;
 pub mod stats;
 
