@@ -92,7 +92,7 @@ pub const REFERENCES: &[ReferenceImage] = &[
         block: 8,
         student: Run { samples: 1, replicates: 512, seed: 0x1_0000 },
         reference: Run { samples: 1, replicates: 8192, seed: 0x1_1000 },
-        detects: 0.02,
+        detects: 0.025,
     },
     ReferenceImage {
         name: "step02-cornell-box",
@@ -105,7 +105,7 @@ pub const REFERENCES: &[ReferenceImage] = &[
         block: 8,
         student: Run { samples: 48, replicates: 8, seed: 0x2_0000 },
         reference: Run { samples: 768, replicates: 8, seed: 0x2_1000 },
-        detects: 0.02,
+        detects: 0.025,
     },
     ReferenceImage {
         name: "step02-cornell-tent",
@@ -118,7 +118,7 @@ pub const REFERENCES: &[ReferenceImage] = &[
         block: 8,
         student: Run { samples: 32, replicates: 8, seed: 0x2_2000 },
         reference: Run { samples: 512, replicates: 8, seed: 0x2_3000 },
-        detects: 0.02,
+        detects: 0.025,
     },
     ReferenceImage {
         name: "step04-cornell-cosine",
@@ -131,7 +131,7 @@ pub const REFERENCES: &[ReferenceImage] = &[
         block: 8,
         student: Run { samples: 56, replicates: 8, seed: 0x4_0000 },
         reference: Run { samples: 896, replicates: 8, seed: 0x4_1000 },
-        detects: 0.02,
+        detects: 0.025,
     },
     ReferenceImage {
         name: "step05-cornell",
@@ -144,7 +144,7 @@ pub const REFERENCES: &[ReferenceImage] = &[
         block: 8,
         student: Run { samples: 96, replicates: 8, seed: 0x5_0000 },
         reference: Run { samples: 1536, replicates: 8, seed: 0x5_1000 },
-        detects: 0.02,
+        detects: 0.025,
     },
     ReferenceImage {
         name: "step06-cornell",

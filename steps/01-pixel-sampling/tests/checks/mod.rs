@@ -15,6 +15,8 @@
 
 #![allow(dead_code)]
 
+pub mod reference_image;
+
 use glam::Vec3;
 use step01_pixel_sampling::{PixelSampling, Resolution};
 use trax_sim::prelude::*;
@@ -27,8 +29,9 @@ pub const ALPHA: f64 = 0.01;
 
 /// How many statistical tests the checks run: 1 in [`pixel_offset_is_uniform_over_the_pixel`],
 /// 2 in [`the_kernel_samples_the_whole_pixel`], 2 in
-/// [`jittered_offset_is_uniform_within_each_stratum`].
-pub const STATISTICAL_TESTS: usize = 5;
+/// [`jittered_offset_is_uniform_within_each_stratum`], 1 in
+/// [`reference_image::the_kernel_matches_the_reference_image`].
+pub const STATISTICAL_TESTS: usize = 6;
 
 /// The level of each statistical test: Šidák's share of [`ALPHA`].
 pub fn level() -> f64 {

@@ -17,6 +17,8 @@
 
 #![allow(dead_code)]
 
+pub mod reference_image;
+
 use std::sync::Mutex;
 
 use glam::{DVec2, Vec3};
@@ -29,9 +31,11 @@ use trax_testkit::{Grid, RenderSpec, render, sidak};
 /// The probability that a correct implementation fails any of the tests with a level below.
 pub const ALPHA: f64 = 0.01;
 
-/// How many tests have a level: 2 in [`box_filter_gives_a_half_covered_pixel_its_binomial_spread`]
-/// and 1 in [`box_filter_jittered_gives_a_half_covered_pixel_its_spread`].
-pub const STATISTICAL_TESTS: usize = 3;
+/// How many tests have a level: 2 in [`box_filter_gives_a_half_covered_pixel_its_binomial_spread`],
+/// 1 in [`box_filter_jittered_gives_a_half_covered_pixel_its_spread`], and 1 in each of
+/// [`reference_image::box_filter_matches_the_reference_image`] and
+/// [`reference_image::tent_splat_matches_the_reference_image`].
+pub const STATISTICAL_TESTS: usize = 5;
 
 /// The level of each statistical test: Šidák's share of [`ALPHA`].
 pub fn level() -> f64 {

@@ -17,6 +17,7 @@
 #![allow(dead_code)]
 
 pub mod occlusion;
+pub mod reference_image;
 pub mod warps;
 
 use std::path::PathBuf;
@@ -30,11 +31,12 @@ pub const ALPHA: f64 = 0.01;
 /// disc points (`warps`: the hemicube, the disc, the projection, the cosine sampler, the tilted
 /// frame), and in `occlusion` the uniform sampler's mean and variance on the open floor, both
 /// samplers' means next to the wall, the cosine sampler's lower variance there, the three
-/// channels of the Cornell box's two images, and its lower noise there.
-pub const STATISTICAL_TESTS: usize = 14;
+/// channels of the Cornell box's two images, and its lower noise there; and the two kernels
+/// against the reference image (`reference_image`).
+pub const STATISTICAL_TESTS: usize = 16;
 
 /// The level of each statistical test: Šidák's correction of [`ALPHA`] for
-/// [`STATISTICAL_TESTS`] tests (about 7.2e-4).
+/// [`STATISTICAL_TESTS`] tests (about 6.3e-4).
 pub fn level() -> f64 {
     trax_testkit::sidak(ALPHA, STATISTICAL_TESTS)
 }

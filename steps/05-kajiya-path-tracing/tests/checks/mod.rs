@@ -27,6 +27,7 @@ pub mod direct_light;
 pub mod furnace;
 pub mod glowing_sphere;
 pub mod light_sampling;
+pub mod reference_image;
 pub mod sphere;
 
 use glam::Vec3;
@@ -59,6 +60,7 @@ pub const TESTS: &[(&str, usize)] = &[
     ("glowing_sphere::emission_counts_once_with_next_event_estimation", 3),
     ("glowing_sphere::russian_roulette_keeps_the_glow", 1),
     ("cornell::gi_rays_and_more_samples_agree_in_the_box", 2),
+    ("reference_image::kajiya_matches_the_reference_image", 1),
 ];
 
 /// The level of each statistical test: `sidak(ALPHA, n)` over the `n` tests of [`TESTS`].

@@ -26,6 +26,7 @@
 pub mod fresnel_dielectric;
 pub mod oracle;
 pub mod radiance;
+pub mod reference_image;
 pub mod reflect;
 pub mod refract;
 pub mod scatter;
@@ -51,8 +52,8 @@ pub const ALPHA: f64 = 0.01;
 
 /// How many of the checks are statistical: `scatter::lambertian_...`, `scatter::glass_...`,
 /// `radiance::furnace_with_roulette...`, `radiance::agrees_with_step_05...`,
-/// `radiance::finds_the_caustic...`.
-pub const STATISTICAL_CHECKS: usize = 5;
+/// `radiance::finds_the_caustic...`, and the two of `reference_image`.
+pub const STATISTICAL_CHECKS: usize = 7;
 
 /// The level of each statistical check: Šidák's share of [`ALPHA`].
 pub fn check_level() -> f64 {
