@@ -1,7 +1,8 @@
 //! `trax check` end to end, on a small workspace laid out like the course's (a `Cargo.toml`
 //! with `[workspace]`, `steps/NN-name/` crates) whose steps are each in one state: done, not
-//! started (a `todo!()`), failing, in an infinite loop, not compiling. The steps have no
-//! dependencies, so each builds in about a second.
+//! started (a `todo!()`, its own or an earlier step's), failing, in an infinite loop, not
+//! compiling. The steps have no dependencies outside the workspace, so each builds in about a
+//! second.
 
 use std::fs;
 use std::io::{BufRead, BufReader};
@@ -33,6 +34,8 @@ const WRONG_TEST: &str =
 const LOOP: &str = "//! Step 04: waiting.\n\n/// Waits.\npub fn wait() {\n    loop {\n        std::thread::sleep(std::time::Duration::from_millis(10));\n    }\n}\n";
 const LOOP_TEST: &str = "#[test]\nfn waits() {\n    step04_delta::wait();\n}\n";
 const BROKEN: &str = "//! Step 05: broken.\n\npub fn broken() -> u32 {\n    \"not a number\"\n}\n";
+const LATER: &str = "//! Step 06: quadrupling.\n\n/// Quadruples.\npub fn quadruple(x: u32) -> u32 {\n    step02_beta::double(step02_beta::double(x))\n}\n";
+const LATER_TEST: &str = "#[test]\nfn quadruples() {\n    assert_eq!(step06_zeta::quadruple(1), 4);\n}\n";
 const BROKEN_TEST: &str = "#[test]\nfn builds() {\n    step05_epsilon::broken();\n}\n";
 
 fn workspace(test: &str) -> Workspace {
@@ -46,16 +49,19 @@ fn workspace(test: &str) -> Workspace {
         ("03-gamma", WRONG, WRONG_TEST),
         ("04-delta", LOOP, LOOP_TEST),
         ("05-epsilon", BROKEN, BROKEN_TEST),
+        ("06-zeta", LATER, LATER_TEST),
     ];
     for (dir, lib, test) in steps {
         let step = root.join("steps").join(dir);
         fs::create_dir_all(step.join("src")).unwrap();
         fs::create_dir_all(step.join("tests")).unwrap();
         let name = format!("step{dir}");
+        // step 06 builds on step 02
+        let deps = if dir == "06-zeta" { "\n[dependencies]\nstep02-beta = { path = \"../02-beta\" }\n" } else { "" };
         fs::write(
             step.join("Cargo.toml"),
             format!(
-                "[package]\nname = \"{name}\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n"
+                "[package]\nname = \"{name}\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n{deps}"
             ),
         )
         .unwrap();
@@ -103,7 +109,7 @@ fn each_state_of_a_step_gets_its_row_in_lecture_order() {
     println!("{table}");
     assert_eq!(out.status.code(), Some(1), "not every step is done:\n{table}");
     let rows: Vec<u32> = table.lines().filter_map(|l| l.get(..2)?.parse().ok()).collect();
-    assert_eq!(rows, [1, 2, 3, 4, 5], "{table}");
+    assert_eq!(rows, [1, 2, 3, 4, 5, 6], "{table}");
 
     let done = row(&table, 1);
     assert!(done.contains("done") && done.contains("1 of 1 tests pass"), "{done}");
@@ -128,7 +134,13 @@ fn each_state_of_a_step_gets_its_row_in_lecture_order() {
     assert!(broken.contains("does not compile"), "{broken}");
     assert!(broken.contains("steps/05-epsilon/src/lib.rs:4") && broken.contains("mismatched types"), "{broken}");
 
-    assert!(table.contains("1 of 5 steps done."), "{table}");
+    let later = row(&table, 6);
+    assert!(
+        later.contains("not started") && later.contains("needs step 02 first: `double` in steps/02-beta/src/lib.rs:6"),
+        "a todo!() of an earlier step is named as that step's: {later}"
+    );
+
+    assert!(table.contains("1 of 6 steps done."), "{table}");
 }
 
 #[test]
