@@ -4,7 +4,7 @@
 //!   and checked, and what replaces them in a student's copy;
 //! - [`release`]: `trax release --out DIR [--through N]`, the student workspace.
 //! - [`check`]: `trax check [STEP]`, the student's loop: each step's tests, where it stands;
-//! - [`todo`]: a panic's place turned into the function a student still has to write.
+//! - [`todo`](mod@todo): a panic's place turned into the function a student still has to write.
 //!
 //! None of it renders: it reads and writes the workspace's files, and builds a release only when
 //! asked to (`--check`).
