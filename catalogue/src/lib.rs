@@ -68,6 +68,10 @@ pub enum Level {
     /// The check renders a scene with a kernel built on the functions under test (camera rays,
     /// shading, filtering, paths) and judges the image or the render's counters.
     Image,
+    /// The check renders a scene with the kernel under test and compares the picture, block by
+    /// block, with a reference image the step ships (`steps/NN-name/references/`, rendered by
+    /// the reference solution): `trax_testkit::image_check`.
+    Reference,
 }
 
 /// A named check of one implementation, tagged with its [`Level`]: `function("name", move ||
@@ -93,6 +97,11 @@ pub fn function<'a>(name: &'static str, run: impl FnOnce() + 'a) -> Check<'a> {
 /// A check that renders an image with them ([`Level::Image`]).
 pub fn image<'a>(name: &'static str, run: impl FnOnce() + 'a) -> Check<'a> {
     Check { name, level: Level::Image, run: Box::new(run) }
+}
+
+/// A check that compares their render with a shipped reference image ([`Level::Reference`]).
+pub fn reference<'a>(name: &'static str, run: impl FnOnce() + 'a) -> Check<'a> {
+    Check { name, level: Level::Reference, run: Box::new(run) }
 }
 
 thread_local! {
@@ -349,6 +358,26 @@ fn judge<I: Implementation>(imp: I) -> (Vec<Judged>, Vec<&'static str>) {
     (checks.into_iter().map(|c| (c.name, c.level, c.verdict())).collect(), skipped)
 }
 
+/// [`judge`] for a mutant, which needs one failure: the public checks (function and image
+/// level) first, and the reference-image checks only if none of them failed (or if `meant`
+/// names them), since the table asks which mutants only a reference image catches. Gives the
+/// verdicts, the checks skipped (they call no changed part) and the reference checks not run.
+fn judge_mutant<I: Implementation>(imp: I, meant: &[&str]) -> (Vec<Judged>, Vec<&'static str>, Vec<&'static str>) {
+    let (checks, skipped) = affected(imp);
+    let mut not_needed = Vec::new();
+    let (public, references): (Vec<_>, Vec<_>) = checks.into_iter().partition(|c| c.level != Level::Reference);
+    let mut verdicts: Vec<Judged> = public.into_iter().map(|c| (c.name, c.level, c.verdict())).collect();
+    let caught = verdicts.iter().any(|(_, _, v)| v.failed());
+    for check in references {
+        if caught && !meant.contains(&check.name) {
+            not_needed.push(check.name);
+        } else {
+            verdicts.push((check.name, check.level, check.verdict()));
+        }
+    }
+    (verdicts, skipped, not_needed)
+}
+
 /// Asserts that every check of its step passes on the alternative `alternative`, running those
 /// that call a part it changes; prints a line for each check run and one for those skipped.
 pub fn assert_accepted<I: Implementation>(alternative: &str, imp: I) {
@@ -444,8 +473,24 @@ pub fn assert_not_blamed_on_steps_before(step: u32, mutants: &str) {
 #[derive(Debug)]
 pub struct Tally {
     step: &'static str,
-    /// Each mutant, and whether a function-level check caught it, and an image-level one.
-    rows: Vec<(String, bool, bool)>,
+    /// Each mutant, and whether a function-level check caught it, an image-level one, and a
+    /// comparison with a reference image.
+    rows: Vec<(String, bool, bool, bool)>,
+}
+
+/// How many mutants of a step each kind of check catches ([`Tally::counts`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Counts {
+    pub mutants: usize,
+    /// Caught by a function-level check.
+    pub function: usize,
+    /// Caught by an image-level check and no function-level one.
+    pub image_only: usize,
+    /// Caught by the public tests of the function and image levels (the reference comparisons
+    /// are not run on these).
+    pub public: usize,
+    /// Caught only by a comparison with a reference image.
+    pub reference_only: usize,
 }
 
 impl Tally {
@@ -454,7 +499,8 @@ impl Tally {
     }
 
     /// Asserts that each of `cases` (name, implementation) fails at least one check of its
-    /// step, running the checks that call a part it changes, the cases side by side; prints, in
+    /// step, running the checks that call a part it changes (the reference-image checks only
+    /// for a mutant the public checks miss), the cases side by side; prints, in
     /// the order of `cases`, which checks catch each, and keeps them for the table.
     pub fn caught<I: Implementation>(&mut self, cases: &[(&str, I)]) {
         let meant: Vec<_> = cases.iter().map(|&(name, imp)| (name, imp, &[][..])).collect();
@@ -464,10 +510,16 @@ impl Tally {
     /// [`Tally::caught`], and each mutant fails each of its list of checks too: the checks
     /// written to catch that mistake.
     pub fn caught_meant<I: Implementation>(&mut self, cases: &[(&str, I, &[&str])]) {
-        let outcomes = in_parallel(cases, |&(_, imp, _)| judge(imp));
-        for (&(mutant, _, meant), (verdicts, skipped)) in cases.iter().zip(outcomes) {
+        let outcomes = in_parallel(cases, |&(_, imp, meant)| judge_mutant(imp, meant));
+        for (&(mutant, _, meant), (verdicts, skipped, not_needed)) in cases.iter().zip(outcomes) {
             let caught = assert_failed(mutant, verdicts);
             print_skipped(&format!("mutant `{mutant}`"), &skipped);
+            if !not_needed.is_empty() {
+                println!(
+                    "mutant `{mutant}`: caught by the public checks, so its reference-image checks are not run: {}",
+                    not_needed.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+                );
+            }
             for check in meant {
                 assert!(
                     caught.iter().any(|c| c.check == *check),
@@ -488,28 +540,40 @@ impl Tally {
 
     fn record(&mut self, mutant: &str, caught: &[Catch]) {
         let by = |level| caught.iter().any(|c| c.level == level);
-        self.rows.push((mutant.to_string(), by(Level::Function), by(Level::Image)));
+        self.rows.push((mutant.to_string(), by(Level::Function), by(Level::Image), by(Level::Reference)));
     }
 
-    /// How many mutants: caught by a function-level check, caught by image-level checks only.
-    pub fn counts(&self) -> (usize, usize, usize) {
-        let function = self.rows.iter().filter(|r| r.1).count();
-        let image_only = self.rows.iter().filter(|r| !r.1 && r.2).count();
-        (self.rows.len(), function, image_only)
+    /// How many mutants each kind of check catches.
+    pub fn counts(&self) -> Counts {
+        let count = |f: &dyn Fn(&(String, bool, bool, bool)) -> bool| self.rows.iter().filter(|r| f(r)).count();
+        Counts {
+            mutants: self.rows.len(),
+            function: count(&|r| r.1),
+            image_only: count(&|r| !r.1 && r.2),
+            public: count(&|r| r.1 || r.2),
+            reference_only: count(&|r| !r.1 && !r.2 && r.3),
+        }
     }
 
-    /// Prints the table: how many mutants are caught by a function-level check (some by those
-    /// alone) and how many only by image-level ones, and which those are.
+    /// Prints the table: how many mutants the public tests catch (by a function-level check,
+    /// some by those alone; by image-level checks only) and how many only a reference image
+    /// catches, and which mutants the function-level checks miss.
     pub fn print(&self) {
-        let (total, function, image_only) = self.counts();
-        let function_only = self.rows.iter().filter(|r| r.1 && !r.2).count();
-        println!("{}: {total} mutants, by the level of the checks that catch them", self.step);
-        let row = |label: &str, count: usize| println!("  {label:<44}{count:>4}");
-        row("caught by a function-level check", function);
-        row("  by function-level checks only", function_only);
-        row("caught only by image-level checks", image_only);
-        for (name, ..) in self.rows.iter().filter(|r| !r.1) {
-            println!("    only image-level checks catch `{name}`");
+        let c = self.counts();
+        let function_only = self.rows.iter().filter(|r| r.1 && !r.2 && !r.3).count();
+        println!("{}: {} mutants, by the level of the checks that catch them", self.step, c.mutants);
+        let row = |label: &str, count: usize| println!("  {label:<52}{count:>4}");
+        row("caught by the public tests (function or image level)", c.public);
+        row("  by a function-level check", c.function);
+        row("    by function-level checks only", function_only);
+        row("  by image-level checks only", c.image_only);
+        row("caught only by a reference image", c.reference_only);
+        for (name, function, image, _) in &self.rows {
+            if !function && *image {
+                println!("    only image-level checks catch `{name}`");
+            } else if !function && !image {
+                println!("    only a reference image catches `{name}`");
+            }
         }
     }
 }

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use step01_pixel_sampling::PIXEL_SAMPLING;
 pub use step01_pixel_sampling::PixelSampling;
 
-use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image, reference};
 
 // Step 01's public checks (`steps/01-pixel-sampling/tests/checks/`).
 #[path = "../../steps/01-pixel-sampling/tests/checks/mod.rs"]
@@ -57,6 +57,9 @@ impl Implementation for PixelSampling {
             }),
             function("jittered_offset_is_uniform_within_each_stratum", move || {
                 checks::jittered_offset_is_uniform_within_each_stratum(&s)
+            }),
+            reference("reference_image::the_kernel_matches_the_reference_image", move || {
+                checks::reference_image::the_kernel_matches_the_reference_image(&s)
             }),
         ]
     }

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use step02_box_filter::FILTERING;
 pub use step02_box_filter::Filtering;
 
-use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image, reference};
 
 // Step 02's public checks (`steps/02-box-filter/tests/checks/`).
 #[path = "../../steps/02-box-filter/tests/checks/mod.rs"]
@@ -69,6 +69,12 @@ impl Implementation for Filtering {
             image("box_splat_gives_the_box_filters_image", move || checks::box_splat_gives_the_box_filters_image(&f)),
             image("tent_and_gaussian_spill_an_edge_into_the_next_pixel", move || {
                 checks::tent_and_gaussian_spill_an_edge_into_the_next_pixel(&f)
+            }),
+            reference("reference_image::box_filter_matches_the_reference_image", move || {
+                checks::reference_image::box_filter_matches_the_reference_image(&f)
+            }),
+            reference("reference_image::tent_splat_matches_the_reference_image", move || {
+                checks::reference_image::tent_splat_matches_the_reference_image(&f)
             }),
         ]
     }

@@ -19,7 +19,7 @@ use step04_hemisphere_sampling::{
 };
 use trax_sim::prelude::*;
 
-use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image, reference};
 
 // Step 04's public checks (`steps/04-hemisphere-sampling/tests/checks/`).
 #[path = "../../steps/04-hemisphere-sampling/tests/checks/mod.rs"]
@@ -213,6 +213,11 @@ impl Implementation for Step04 {
                 occlusion::the_kernels_render_the_cornell_box(&cosine, &uniform)
             }),
             function("ao_settings_follow_the_scene_size", occlusion::ao_settings_follow_the_scene_size),
+            reference("reference_image::the_kernels_match_the_reference_image", move || {
+                let cosine = kernel(s, HemisphereSampler::Cosine);
+                let uniform = kernel(s, HemisphereSampler::Uniform);
+                checks::reference_image::the_kernels_match_the_reference_image(&cosine, &uniform)
+            }),
         ]
     }
 

@@ -25,7 +25,7 @@ use step05_kajiya_path_tracing::{
 };
 use trax_sim::prelude::*;
 
-use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image, reference};
 
 // Step 05's public checks (`steps/05-kajiya-path-tracing/tests/checks/`). (Their scene
 // builders' `new` take no argument and have no `Default`: written for test files, where no one
@@ -155,7 +155,7 @@ impl Implementation for Parts {
     }
 
     fn checks(self) -> Vec<Check<'static>> {
-        use checks::{cornell, direct_light, furnace, glowing_sphere, light_sampling};
+        use checks::{cornell, direct_light, furnace, glowing_sphere, light_sampling, reference_image};
         let parts = self;
         let make = move |settings: KajiyaSettings| -> Box<dyn Kernel> { Box::new(PathKernel { parts, settings }) };
         let radiance =
@@ -222,6 +222,9 @@ impl Implementation for Parts {
             }),
             image("cornell::gi_rays_and_more_samples_agree_in_the_box", move || {
                 cornell::gi_rays_and_more_samples_agree_in_the_box(&make, &radiance)
+            }),
+            reference("reference_image::kajiya_matches_the_reference_image", move || {
+                reference_image::kajiya_matches_the_reference_image(&make)
             }),
         ]
     }
@@ -599,6 +602,60 @@ pub mod mutants {
             indirect += (parts.continue_path)(parts, ctx, ray, &hit, kd, 1, max_depth, settings);
         }
         result + indirect
+    }
+
+    /// `continue_path` keeping the attenuation grey: each bounce multiplies it by the largest
+    /// channel of `kd` (the number Russian roulette looks at) instead of `kd` itself. In a grey
+    /// scene that is the same; in the Cornell box the light bounced off the red and green walls
+    /// loses its colour and comes out too bright.
+    #[allow(clippy::too_many_arguments)]
+    pub fn attenuation_kept_grey(
+        parts: &Parts,
+        ctx: &mut ThreadContext,
+        ray: &Ray,
+        hit: &Hit,
+        attenuation: Vec3,
+        segments: u32,
+        max_depth: u32,
+        settings: &KajiyaSettings,
+    ) -> Vec3 {
+        let (mut ray, mut hit, mut attenuation, mut segments) = (*ray, *hit, attenuation, segments);
+        let mut result = Vec3::ZERO;
+        let epsilon = ctx.epsilon();
+        while segments + 2 <= max_depth {
+            match (parts.termination)(settings, attenuation, segments, ctx) {
+                Termination::Continue { survival } => attenuation /= survival,
+                _ => break,
+            }
+            let n = facing_normal(&hit, &ray);
+            let origin = offset_point(ctx, &ray, hit.t, n);
+            let local = sample_cosine_hemisphere(ctx);
+            let dir = hemisphere_direction(&Onb::from_normal(n), local);
+            ray = Ray::secondary(origin, dir, epsilon);
+            segments += 1;
+            let Some(next) = ctx.bvh().intersect(&ray) else {
+                break;
+            };
+            hit = next;
+            let kd = ctx.material_kd(hit.material);
+            if kd.max_element() > 0.0 {
+                result += attenuation * (parts.direct_light_one)(parts, ctx, &ray, &hit);
+            }
+            attenuation *= kd.max_element();
+        }
+        result
+    }
+
+    /// `radiance` 3 % too bright everywhere (the reference's, times 1.03): no plausible single
+    /// slip, but a test of the reference-image check itself, a bias of the size it promises to
+    /// detect, spread over the whole picture.
+    pub fn radiance_three_percent_too_bright(
+        parts: &Parts,
+        ctx: &mut ThreadContext,
+        ray: &Ray,
+        settings: &KajiyaSettings,
+    ) -> Vec3 {
+        1.03 * composed::radiance(parts, ctx, ray, settings)
     }
 
     /// `sample_triangle` without the square root: `s = u1`, so the points crowd toward `p0`

@@ -27,7 +27,7 @@ use step06_pure_path_tracing::{
 use trax_sim::prelude::*;
 use trax_sim::rng::TraxRng;
 
-use crate::{Calls, Check, Implementation, PartSet, Trace, function, image};
+use crate::{Calls, Check, Implementation, PartSet, Trace, function, image, reference};
 
 // Step 06's public checks (`steps/06-pure-path-tracing/tests/checks/`).
 #[path = "../../steps/06-pure-path-tracing/tests/checks/mod.rs"]
@@ -361,7 +361,7 @@ impl Implementation for Step06 {
     }
 
     fn checks(self) -> Vec<Check<'static>> {
-        use checks::{fresnel_dielectric, radiance, reflect, refract, scatter};
+        use checks::{fresnel_dielectric, radiance, reference_image, reflect, refract, scatter};
         let s = self;
         vec![
             function("reflect::obeys_the_law_of_reflection", move || reflect::obeys_the_law_of_reflection(s.reflect)),
@@ -395,6 +395,12 @@ impl Implementation for Step06 {
             }),
             image("radiance::finds_the_caustic_under_the_glass_sphere", move || {
                 radiance::finds_the_caustic_under_the_glass_sphere(s.radiance)
+            }),
+            reference("reference_image::radiance_matches_the_cornell_box_reference", move || {
+                reference_image::radiance_matches_the_cornell_box_reference(s.radiance)
+            }),
+            reference("reference_image::radiance_matches_the_caustics_reference", move || {
+                reference_image::radiance_matches_the_caustics_reference(s.radiance)
             }),
         ]
     }

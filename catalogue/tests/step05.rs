@@ -99,12 +99,22 @@ fn every_mutant_is_caught() {
             Parts { radiance: mutants::gi_rays_summed, ..REFERENCE },
         ),
         (
+            "continue_path keeping the attenuation grey (kd's largest channel at each bounce)",
+            Parts { continue_path: mutants::attenuation_kept_grey, ..REFERENCE },
+        ),
+        (
             "triangle_pdf returning the area",
             Parts { triangle_pdf: step05_kajiya_path_tracing::triangle_area, ..REFERENCE },
         ),
     ];
     let mut tally = Tally::new("step 05");
     tally.caught(&cases);
+    // a test of the reference-image check itself: a bias of the size it promises to see
+    tally.caught_meant(&[(
+        "radiance 3 % too bright (a test of the reference-image check)",
+        Parts { radiance: mutants::radiance_three_percent_too_bright, ..REFERENCE },
+        &["reference_image::kajiya_matches_the_reference_image"][..],
+    )]);
     tally.print();
 }
 
