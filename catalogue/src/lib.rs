@@ -475,8 +475,12 @@ pub struct Tally {
     step: &'static str,
     /// Each mutant, and whether a function-level check caught it, an image-level one, and a
     /// comparison with a reference image.
-    rows: Vec<(String, bool, bool, bool)>,
+    rows: Vec<Row>,
 }
+
+/// A mutant of a [`Tally`]: its name, and whether a function-level check caught it, an
+/// image-level one, a reference-image one.
+type Row = (String, bool, bool, bool);
 
 /// How many mutants of a step each kind of check catches ([`Tally::counts`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -545,7 +549,7 @@ impl Tally {
 
     /// How many mutants each kind of check catches.
     pub fn counts(&self) -> Counts {
-        let count = |f: &dyn Fn(&(String, bool, bool, bool)) -> bool| self.rows.iter().filter(|r| f(r)).count();
+        let count = |f: &dyn Fn(&Row) -> bool| self.rows.iter().filter(|r| f(r)).count();
         Counts {
             mutants: self.rows.len(),
             function: count(&|r| r.1),
