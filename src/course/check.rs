@@ -385,7 +385,9 @@ impl Runner {
                 None => failures.push(Failure { test: test.clone(), message: failure_message(output) }),
             }
         }
-        report.images.sort();
+        // the z-map first, then the pair it compares
+        let rank = |l: &String| ["z-map: ", "student: ", "reference: "].iter().position(|p| l.starts_with(p));
+        report.images.sort_by(|a, b| (rank(a), a).cmp(&(rank(b), b)));
         report.images.dedup();
         // the step's own functions first, in source order, then those of the steps it builds on
         let own = |t: &Todo| Path::new(&t.file).starts_with(step.dir());
