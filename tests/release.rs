@@ -665,17 +665,17 @@ fn a_manifest_path_into_what_is_left_out_is_an_error_at_its_line() {
 // Solutions that leak.
 
 #[test]
-fn a_piece_of_a_solution_elsewhere_is_an_error_naming_both_places() {
+fn a_line_of_a_solution_elsewhere_is_an_error_naming_both_places() {
     let ws = workspace(STEP01);
-    // three lines of sample_disc's solution in a row, in a public test
+    // one line of sample_disc's solution, in a public test
     ws.write(
         "steps/01-one/tests/public.rs",
-        "#[test]\nfn public() {\n    let mut tries = 0;\n    let rng = &mut vec![0.5];\n    tries += 1;\n    let u = rng.pop().unwrap_or(0.0);\n    if u < 1.0 {\n        assert!(tries > 0);\n    }\n}\n",
+        "#[test]\nfn public() {\n    let mut tries = 0;\n    tries += 1;\n    assert!(tries > 0);\n}\n",
     );
     let e = plan(ws.path(), None).unwrap_err().message;
     assert!(
         e.contains(&format!(
-            "steps/01-one/tests/public.rs:5: 3 lines of the solution of `sample_disc` ({LIB}:7) in a row: `tries += 1;`"
+            "steps/01-one/tests/public.rs:4: a line of the solution of `sample_disc` ({LIB}:7): `tries += 1;`"
         )),
         "{e}"
     );
@@ -684,18 +684,39 @@ fn a_piece_of_a_solution_elsewhere_is_an_error_naming_both_places() {
     let ws = workspace(STEP01);
     ws.write("trax-sim/src/lib.rs", "//! The machine.\n//! (twice is `x.mul_add(2.0, 0.0)` where x is given)\n");
     let e = plan(ws.path(), None).unwrap_err().message;
-    assert!(e.contains(&format!("trax-sim/src/lib.rs:2: 1 line of the solution of `twice` ({LIB}:19)")), "{e}");
+    assert!(e.contains(&format!("trax-sim/src/lib.rs:2: a line of the solution of `twice` ({LIB}:19)")), "{e}");
 }
 
 #[test]
-fn a_shared_line_or_two_is_not_a_leak() {
+fn trivial_lines_and_other_code_are_not_a_leak() {
     let ws = workspace(STEP01);
-    // two lines in a row of sample_disc's, and single lines: the way any code uses the API
+    // `}`, `loop {`, and lines of its own
     ws.write(
         "trax-sim/src/lib.rs",
-        "pub fn g(rng: &mut Vec<f32>) {\n    let u = rng.pop().unwrap_or(0.0);\n    if u < 1.0 {\n        let _ = u;\n    }\n    let y = 2.0;\n    let _ = y * y;\n}\n",
+        "pub fn g() {\n    loop {\n        let y = 2.0;\n        let _ = y * 3.0;\n    }\n}\n",
     );
     plan(ws.path(), None).unwrap();
+}
+
+/// Each of the lines the release lets solutions share with the given code is in a solution of
+/// this workspace (else it is stale and should go), and is in the given code too (else it need
+/// not be listed).
+#[test]
+fn every_shared_line_is_in_a_solution_and_in_the_given_code() {
+    let root = this_workspace();
+    let solution_lines: BTreeSet<String> =
+        solution_blocks(&root).into_iter().flat_map(|(_, lines)| lines).map(|l| release::normalise_line(&l)).collect();
+    let plan = plan(&root, None).unwrap_or_else(|e| panic!("{e}"));
+    let released: BTreeSet<String> = plan
+        .files
+        .values()
+        .filter_map(|f| std::str::from_utf8(&f.contents).ok())
+        .flat_map(|t| t.lines().map(release::normalise_line).collect::<Vec<_>>())
+        .collect();
+    for line in release::SHARED_LINES {
+        assert!(solution_lines.contains(*line), "SHARED_LINES lists `{line}`, which no solution holds");
+        assert!(released.contains(*line), "SHARED_LINES lists `{line}`, which the release does not hold");
+    }
 }
 
 #[test]
@@ -909,42 +930,25 @@ fn this_workspace_releases_without_its_solutions_catalogue_or_snapshots() {
     );
 }
 
-/// The gate's rule, checked here without building: no piece of a solution is in the release.
-/// A piece is 3 of its non-trivial lines in a row (or all of them, for a shorter solution),
-/// blanks aside, found in a row in a released file: single lines such as `let ray =
-/// ctx.camera().make_ray(x, y);` are how the given code uses the course's API too.
+/// The gate's rule, checked here without building: no line of a solution is in the release,
+/// blanks, trivial lines (`}`) and the lines that are how the given code uses the API too
+/// (`release::SHARED_LINES`) aside.
 #[test]
-fn no_piece_of_a_solution_of_this_workspace_is_in_its_release() {
+fn no_line_of_a_solution_of_this_workspace_is_in_its_release() {
     let root = this_workspace();
     let plan = plan(&root, None).unwrap_or_else(|e| panic!("{e}"));
-    let normal = |l: &str| l.split_whitespace().collect::<Vec<_>>().join(" ");
-    let mut pieces: BTreeSet<Vec<String>> = BTreeSet::new();
-    for (_, lines) in solution_blocks(&root) {
-        let lines: Vec<String> = lines.iter().map(|l| normal(l)).filter(|l| !l.is_empty() && !trivial(l)).collect();
-        let run = 3.min(lines.len());
-        if run > 0 {
-            pieces.extend(lines.windows(run).map(<[String]>::to_vec));
-        }
-    }
-    assert!(pieces.len() > 100, "{} pieces", pieces.len());
+    let secret: BTreeSet<String> = solution_blocks(&root)
+        .into_iter()
+        .flat_map(|(_, lines)| lines)
+        .map(|l| release::normalise_line(&l))
+        .filter(|l| !l.is_empty() && !trivial(l) && !release::SHARED_LINES.contains(&l.as_str()))
+        .collect();
+    assert!(secret.len() > 150, "{} lines", secret.len());
     for (path, file) in &plan.files {
         let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
-        let lines: Vec<(usize, String)> = text
-            .lines()
-            .enumerate()
-            .map(|(n, l)| (n + 1, normal(l)))
-            .filter(|(_, l)| !l.is_empty() && !trivial(l))
-            .collect();
-        for run in 1..=3 {
-            for window in lines.windows(run) {
-                let piece: Vec<String> = window.iter().map(|(_, l)| l.clone()).collect();
-                assert!(
-                    !pieces.contains(&piece),
-                    "{}:{}: a piece of a solution: {piece:?}",
-                    path.display(),
-                    window[0].0
-                );
-            }
+        for (n, line) in text.lines().enumerate() {
+            let line = release::normalise_line(line);
+            assert!(!secret.contains(&line), "{}:{}: a line of a solution: `{line}`", path.display(), n + 1);
         }
     }
 }

@@ -37,11 +37,11 @@
 //! - a `path = "..."` in a released `Cargo.toml` that points at something left out is an error
 //!   naming the manifest's line, since the release would not build.
 //!
-//! Last, no piece of a removed solution may be in any released file: three of its lines in a
-//! row, trivial lines aside ([`is_trivial`], [`LEAK_RUN`] says why not one), or the whole of a
-//! solution of one or two lines; in comments and other text files a line quoted anywhere in a
-//! line counts. A solution copied into a doc comment, another step or a test is an error naming
-//! both places.
+//! Last, no line of a removed solution may be in any released file, trivial lines aside
+//! ([`is_trivial`]: `}`, `} else {`, `return Vec3::ZERO;`) and the few [`SHARED_LINES`] that are
+//! how the given code uses the course's API too (`let ray = ctx.camera().make_ray(x, y);`); in
+//! comments and other text files a line quoted anywhere in a line counts. A solution copied into
+//! a doc comment, another step or a test is an error naming both places.
 //!
 //! Whether the release *compiles* is known only by building it: `--check` runs `cargo build
 //! --locked --offline` in the temporary directory and writes nothing if it fails. The release
@@ -717,52 +717,73 @@ pub fn normalise_line(line: &str) -> String {
     line.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-/// How many consecutive lines of a solution, trivial ones aside, make a leak when a released
-/// file has them in a row: 3, or all of them for a shorter solution.
-///
-/// Not one line: a kernel's given code and the tests use the course's functions the way the
-/// solutions do, so single lines like `let ray = ctx.camera().make_ray(x, y);` or `let n =
-/// facing_normal(hit, ray);` are shared with them, and step 01's given `direct_light` opens with
-/// the same two lines as step 05's `direct_light_one` (its point light half). Three lines in a
-/// row are a piece of the solution itself. A solution of one or two lines leaks whole.
-pub const LEAK_RUN: usize = 3;
+/// Lines a solution shares with the given code because that is how the course's API is used:
+/// each gives nothing away (it names a value every kernel needs, the way the given kernels and
+/// the tests get it), so it is as trivial as a lone `}` and may appear in the release. Every
+/// other line of a removed solution, trivial ones aside ([`is_trivial`]), is a leak wherever it
+/// appears. An entry is a line with its blanks normalised ([`normalise_line`]); the tests hold
+/// every entry to be in a solution of the course, so the list cannot outgrow the solutions.
+pub const SHARED_LINES: &[&str] = &[
+    // the camera ray through an image-plane point, as every kernel makes it
+    "let ray = ctx.camera().make_ray(x, y);",
+    // the header's samples a pixel
+    "let n = ctx.num_samples();",
+    // a surface's material, and its diffuse colour
+    "let material = ctx.material(hit.material);",
+    "let kd = ctx.material_kd(hit.material);",
+    // step 01's given shading (which step 05's direct light reuses)
+    "let n = facing_normal(hit, ray);",
+    "let p = offset_point(ctx, ray, hit.t, n);",
+    "let d2 = to_light.length_squared();",
+    // a random point of the pixel from step 01, as step 02's given splatting kernel takes it
+    "let (x, y) = random_sample(ctx, px);",
+    // the emitter list and a uniform number, as the tests of `pick_emitter` get them, and entry
+    // k's triangle address (the list's layout, which its doc states)
+    "let (list, count) = ctx.emitters();",
+    "let u = ctx.trax_rand();",
+    "let k = pick_emitter(ctx, list, count, u);",
+    "let tri = ctx.loadi(list, 2 * k);",
+    // a running sum
+    "let mut sum = 0.0;",
+    // a loop over a pixel's k x k strata (the tests draw every stratum too)
+    "for index in 0..k * k {",
+    // a match arm naming a filter's fields
+    "Filter::Gaussian { radius, sigma } => {",
+    // the student's own function called, as the tests call it
+    "let (b1, b2) = sample_triangle(u1, u2);",
+    // Snell's law past the critical angle (the tests' oracle has its own, in Fresnel's sine form)
+    "if sin_t >= 1.0 {",
+];
 
 /// A released line matches a solution's line when they are equal, blanks aside, or, in a
 /// comment or a file that is not Rust, when it holds the solution's line (a line of 16
 /// characters or more) anywhere: a solution quoted in a doc comment or a README.
 const QUOTED_MIN: usize = 16;
 
-/// An error for each released file that holds a run of a removed solution's lines
-/// ([`LEAK_RUN`]), naming the file's line and the solution's. Lines of kept solutions (with
-/// `--through`) are not searched: a step handed out may share lines with a later one.
+/// Whether a normalised line of a solution may appear in the release: trivial
+/// ([`is_trivial`]) or one of the [`SHARED_LINES`].
+fn may_appear(line: &str) -> bool {
+    line.is_empty() || is_trivial(line) || SHARED_LINES.contains(&line)
+}
+
+/// An error for each line of a removed solution that a released file holds (trivial and
+/// [`SHARED_LINES`] aside), naming the file's line and the solution's. Lines of kept solutions
+/// (with `--through`) are not searched: a step handed out may share lines with a later one.
 fn leaks(plan: &Plan) -> Vec<String> {
-    // each removed solution's non-trivial lines, with their line in the source
-    let solutions: Vec<(&Solution, Vec<(String, usize)>)> = plan
-        .removed
-        .iter()
-        .map(|s| {
-            let lines = s
-                .lines
-                .iter()
-                .enumerate()
-                .map(|(k, l)| (normalise_line(l), s.block.begin + 1 + k))
-                .filter(|(l, _)| !l.is_empty() && !is_trivial(l))
-                .collect();
-            (s, lines)
-        })
-        .filter(|(_, lines): &(_, Vec<_>)| !lines.is_empty())
-        .collect();
-    let mut by_line: HashMap<&str, Vec<(usize, usize)>> = HashMap::new();
-    for (k, (_, lines)) in solutions.iter().enumerate() {
-        for (i, (line, _)) in lines.iter().enumerate() {
-            by_line.entry(line.as_str()).or_default().push((k, i));
+    // each removed solution's lines that must not appear, with their line in the source
+    let mut by_line: HashMap<String, Vec<(&Solution, usize)>> = HashMap::new();
+    for s in &plan.removed {
+        for (k, l) in s.lines.iter().enumerate() {
+            let line = normalise_line(l);
+            if !may_appear(&line) {
+                by_line.entry(line).or_default().push((s, s.block.begin + 1 + k));
+            }
         }
     }
-    let long: Vec<(usize, usize, &str)> = solutions
+    let long: Vec<(&str, &(&Solution, usize))> = by_line
         .iter()
-        .enumerate()
-        .flat_map(|(k, (_, lines))| lines.iter().enumerate().map(move |(i, (l, _))| (k, i, l.as_str())))
-        .filter(|(_, _, l)| l.chars().count() >= QUOTED_MIN)
+        .filter(|(l, _)| l.chars().count() >= QUOTED_MIN)
+        .flat_map(|(l, places)| places.iter().map(move |p| (l.as_str(), p)))
         .collect();
 
     let mut errors = Vec::new();
@@ -771,43 +792,24 @@ fn leaks(plan: &Plan) -> Vec<String> {
         let rust = path.extension().is_some_and(|e| e == "rs");
         let kept: Vec<(usize, usize)> =
             plan.kept.iter().filter(|s| &s.file == path).map(|s| (s.block.begin, s.block.end)).collect();
-        // the file's non-trivial lines, outside kept solutions, with their numbers
-        let lines: Vec<(String, usize)> = text
-            .lines()
-            .enumerate()
-            .map(|(k, l)| (normalise_line(l), k + 1))
-            .filter(|(l, n)| !l.is_empty() && !is_trivial(l) && !kept.iter().any(|&(b, e)| (b..=e).contains(n)))
-            .collect();
-        let matches = |j: usize| -> Vec<(usize, usize)> {
-            let line = &lines[j].0;
-            let mut found = by_line.get(line.as_str()).cloned().unwrap_or_default();
-            if !rust || line.starts_with("//") {
-                found.extend(long.iter().filter(|(_, _, s)| line.contains(s)).map(|&(k, i, _)| (k, i)));
+        for (k, raw) in text.lines().enumerate() {
+            let n = k + 1;
+            let line = normalise_line(raw);
+            if may_appear(&line) || kept.iter().any(|&(b, e)| (b..=e).contains(&n)) {
+                continue;
             }
-            found
-        };
-        let mut reported = BTreeSet::new();
-        for j in 0..lines.len() {
-            for (k, i) in matches(j) {
-                let (solution, slines) = &solutions[k];
-                let run = LEAK_RUN.min(slines.len());
-                if reported.contains(&k) || i + run > slines.len() || j + run > lines.len() {
-                    continue;
-                }
-                if (1..run).all(|d| matches(j + d).contains(&(k, i + d))) {
-                    reported.insert(k);
-                    errors.push(format!(
-                        "{}:{}: {} line{} of the solution of `{}` ({}:{}) in a row: `{}`",
-                        slash(path),
-                        lines[j].1,
-                        run,
-                        if run == 1 { "" } else { "s" },
-                        solution.block.function,
-                        slash(&solution.file),
-                        slines[i].1,
-                        text.lines().nth(lines[j].1 - 1).unwrap_or("").trim()
-                    ));
-                }
+            let mut found: Vec<&(&Solution, usize)> = by_line.get(&line).into_iter().flatten().collect();
+            if !rust || line.starts_with("//") {
+                found.extend(long.iter().filter(|(s, _)| line.contains(s)).map(|(_, p)| *p));
+            }
+            if let Some((solution, at)) = found.first() {
+                errors.push(format!(
+                    "{}:{n}: a line of the solution of `{}` ({}:{at}): `{}`",
+                    slash(path),
+                    solution.block.function,
+                    slash(&solution.file),
+                    raw.trim()
+                ));
             }
         }
     }
