@@ -503,11 +503,15 @@ pub struct Parsed {
 
 /// Reads libtest's plain output: `Running tests/NAME.rs (...)` (or `unittests`, `Doc-tests`)
 /// starts a binary, `test T ... ok|FAILED` ends a test, `---- T stdout ----` starts what a
-/// failed test printed, up to the next such line or `failures:`.
+/// failed test printed, up to the next such line or `failures:`. Tests of a binary run side by
+/// side and finish in any order, so the tests are listed by binary, in the order cargo ran them,
+/// then by name: the first failure is the same on every run.
 pub fn parse_tests(log: &str) -> Parsed {
     let mut parsed = Parsed::default();
     let mut binary = String::new();
-    let mut failed_names: Vec<String> = Vec::new();
+    let mut binaries = 0usize;
+    let mut passed: Vec<(usize, String)> = Vec::new();
+    let mut failed_names: Vec<(usize, String)> = Vec::new();
     let mut outputs: Vec<(String, String)> = Vec::new();
     let mut section: Option<(String, String)> = None;
     let mut long: BTreeSet<String> = BTreeSet::new();
@@ -519,6 +523,7 @@ pub fn parse_tests(log: &str) -> Parsed {
                 outputs.push(s);
             }
             binary = binary_name(rest);
+            binaries += 1;
             continue;
         }
         if let Some(rest) = trimmed.strip_prefix("Doc-tests ").filter(|_| line.starts_with(' ')) {
@@ -526,6 +531,7 @@ pub fn parse_tests(log: &str) -> Parsed {
                 outputs.push(s);
             }
             binary = format!("doc({})", rest.trim());
+            binaries += 1;
             continue;
         }
         if let Some(name) = line.strip_prefix("---- ").and_then(|l| l.strip_suffix(" stdout ----")) {
@@ -552,8 +558,8 @@ pub fn parse_tests(log: &str) -> Parsed {
             } else if let Some((name, result)) = rest.rsplit_once(" ... ") {
                 let name = format!("{binary}::{}", name.trim());
                 match result.trim() {
-                    "ok" => parsed.passed.push(name.clone()),
-                    "FAILED" => failed_names.push(name.clone()),
+                    "ok" => passed.push((binaries, name.clone())),
+                    "FAILED" => failed_names.push((binaries, name.clone())),
                     _ => {}
                 }
                 finished.insert(name);
@@ -563,7 +569,10 @@ pub fn parse_tests(log: &str) -> Parsed {
     if let Some(s) = section.take() {
         outputs.push(s);
     }
-    for name in failed_names {
+    passed.sort();
+    parsed.passed = passed.into_iter().map(|(_, name)| name).collect();
+    failed_names.sort();
+    for (_, name) in failed_names {
         let output = outputs.iter().find(|(n, _)| *n == name).map(|(_, o)| o.clone()).unwrap_or_default();
         parsed.failed.push((name, output));
     }
@@ -738,9 +747,9 @@ test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
      Running tests/warps.rs (target/debug/deps/warps-def)
 
 running 3 tests
-test cosine_is_cosine ... FAILED
 test disc_is_uniform ... FAILED
 test uniform_is_uniform ... ok
+test cosine_is_cosine ... FAILED
 
 failures:
 
