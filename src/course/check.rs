@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 
 use super::release::{find_workspace, package_name};
-use super::todo::{Site, TODO_PREFIX};
+use super::todo::{Site, TODO_PREFIX, step_of_file};
 use crate::error::{Error, Result};
 
 /// `trax check`'s flags.
@@ -248,7 +248,7 @@ pub fn row(r: &StepReport) -> String {
         Status::Done => writeln!(out, "{tests}").unwrap(),
         Status::NotStarted => {
             let todo = r.todo.as_ref().map_or_else(|| "a function is still todo!()".to_string(), describe_todo);
-            let todo = match r.todo.as_ref().and_then(|t| step_number_of(&t.file)).filter(|&n| n != r.step) {
+            let todo = match r.todo.as_ref().and_then(|t| step_of_file(Path::new(&t.file))).filter(|&n| n != r.step) {
                 Some(n) => format!("needs step {n:02} first: {todo}"),
                 None => todo,
             };
@@ -295,13 +295,6 @@ pub fn row(r: &StepReport) -> String {
         writeln!(out, "{INDENT}reread: {}", r.reread).unwrap();
     }
     out
-}
-
-/// The step of a file under `steps/NN-name/`.
-fn step_number_of(file: &str) -> Option<u32> {
-    let rest = Path::new(file).strip_prefix("steps").ok()?;
-    let dir = rest.components().next()?.as_os_str().to_string_lossy().into_owned();
-    dir.split_once('-')?.0.parse().ok()
 }
 
 fn describe_todo(todo: &Todo) -> String {
@@ -390,7 +383,7 @@ impl Runner {
         report.images.sort_by(|a, b| (rank(a), a).cmp(&(rank(b), b)));
         report.images.dedup();
         // the step's own functions first, in source order, then those of the steps it builds on
-        let own = |t: &Todo| Path::new(&t.file).starts_with(step.dir());
+        let own = |t: &Todo| step_of_file(Path::new(&t.file)) == Some(step.number);
         todos.sort_by(|a, b| (!own(a), &a.file, a.line).cmp(&(!own(b), &b.file, b.line)));
         report.todo = todos.into_iter().next();
         report.failure = failures.into_iter().next();

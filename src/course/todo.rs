@@ -88,6 +88,13 @@ pub fn describe_panic(message: &str, location: Option<&str>, workspace: &Path) -
     }
 }
 
+/// The step of a file under `steps/NN-name/` (a path relative to the workspace).
+pub fn step_of_file(file: &Path) -> Option<u32> {
+    let rest = file.strip_prefix("steps").ok()?;
+    let dir = rest.components().next()?.as_os_str().to_string_lossy().into_owned();
+    dir.split_once('-')?.0.parse().ok()
+}
+
 /// The workspace this `trax` was built from (the student's release, or the instructor's tree),
 /// where the sources a panic names are.
 pub fn build_workspace() -> &'static Path {
@@ -139,5 +146,12 @@ impl Onb {
         let other = describe_panic("index out of bounds", Some("steps/04/src/lib.rs:10:9"), &dir);
         assert_eq!(other, "panicked at `from_normal` in steps/04/src/lib.rs:10: index out of bounds");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_file_under_steps_belongs_to_its_step() {
+        assert_eq!(step_of_file(Path::new("steps/04-hemisphere-sampling/src/lib.rs")), Some(4));
+        assert_eq!(step_of_file(Path::new("trax-sim/src/lib.rs")), None);
+        assert_eq!(step_of_file(Path::new("steps/notes/x.rs")), None);
     }
 }

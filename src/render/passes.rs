@@ -17,7 +17,7 @@ use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_tim
 use super::Ending;
 use super::plan::Plan;
 use crate::accumulate;
-use crate::course::todo::{TODO_PREFIX, build_workspace, describe_panic};
+use crate::course::todo::{Site, TODO_PREFIX, build_workspace, describe_panic, step_of_file};
 use crate::error::{Error, Result};
 use crate::kernels::Entry;
 
@@ -170,7 +170,17 @@ fn kernel_panic(entry: &Entry, pixel: (u32, u32), caught: &Caught) -> Error {
     let what = describe_panic(&caught.message, caught.location.as_deref(), build_workspace());
     let (i, j) = pixel;
     if caught.message.starts_with(TODO_PREFIX) {
-        Error::failed(format!("{} is not finished: {what}; nothing written", entry.label()))
+        // a todo!() of an earlier step than the kernel's (or under a diagnostic kernel)
+        let earlier = caught
+            .location
+            .as_deref()
+            .and_then(|l| Site::locate(l, build_workspace()))
+            .and_then(|site| step_of_file(&site.file))
+            .filter(|&n| Some(n) != entry.number);
+        match earlier {
+            Some(n) => Error::failed(format!("{} needs step {n:02} first: {what}; nothing written", entry.label())),
+            None => Error::failed(format!("{} is not finished: {what}; nothing written", entry.label())),
+        }
     } else {
         Error::failed(format!("{}: the kernel {what}, at pixel (i={i}, j={j}); nothing written", entry.label()))
     }
@@ -205,6 +215,24 @@ mod tests {
                  (step 01: map the sample); nothing written"
             )
         );
+    }
+
+    #[test]
+    fn a_todo_of_an_earlier_step_says_that_step_comes_first() {
+        let file = "steps/01-pixel-sampling/src/lib.rs";
+        let source = std::fs::read_to_string(build_workspace().join(file)).unwrap();
+        let line = source.lines().position(|l| l.contains("pub fn pixel_centre")).unwrap() + 2;
+        let todo = caught("not yet implemented: step 01: x", &format!("{file}:{line}:5"));
+        let e = kernel_panic(&kernels::find("4").unwrap(), (0, 0), &todo);
+        assert_eq!(
+            e.message,
+            format!(
+                "step 04 (hemisphere-sampling) needs step 01 first: `pixel_centre` in {file}:{line} is still todo!() \
+                 (step 01: x); nothing written"
+            )
+        );
+        let e = kernel_panic(&kernels::find("normals").unwrap(), (0, 0), &todo);
+        assert!(e.message.starts_with("the 'normals' kernel needs step 01 first: `pixel_centre`"), "{}", e.message);
     }
 
     #[test]
