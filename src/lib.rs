@@ -8,6 +8,7 @@ pub mod bench;
 pub mod course;
 pub mod error;
 pub mod kernels;
+pub mod merge;
 pub mod render;
 pub mod tonemap_cmd;
 
@@ -45,6 +46,22 @@ pub fn built_in_files() -> MemoryFiles {
         .insert(dir.join("cornell.view"), &include_bytes!("../scenes/cornell/cornell.view")[..])
         .insert(dir.join("cornell.light"), &include_bytes!("../scenes/cornell/cornell.light")[..]);
     files
+}
+
+/// The bytes of a scene file as [`load_scene`] reads them: a [`built_in_files`] path from
+/// memory, any other from disk.
+pub fn read_scene_file(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    let dir = PathBuf::from(BUILT_IN).join("cornell");
+    let built_in: [(&str, &[u8]); 4] = [
+        ("cornell.obj", include_bytes!("../scenes/cornell/cornell.obj")),
+        ("cornell.mtl", include_bytes!("../scenes/cornell/cornell.mtl")),
+        ("cornell.view", include_bytes!("../scenes/cornell/cornell.view")),
+        ("cornell.light", include_bytes!("../scenes/cornell/cornell.light")),
+    ];
+    match built_in.iter().find(|(name, _)| dir.join(name) == path) {
+        Some((_, bytes)) => Ok(bytes.to_vec()),
+        None => std::fs::read(path),
+    }
 }
 
 /// Loads a scene as [`trax_sim::scene::load_scene`] does, reading the [`built_in_files`] from

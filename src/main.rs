@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 use trax_course::error::{EXIT_INTERRUPTED, EXIT_STATUS_HELP, EXIT_SUCCESS, Result};
-use trax_course::{bench, course, kernels, render, tonemap_cmd};
+use trax_course::{bench, course, kernels, merge, render, tonemap_cmd};
 
 /// The TRaX path-tracing course: run a step's kernel on the simulated TRaX machine.
 ///
@@ -27,6 +27,11 @@ enum Command {
     /// Render a scene with a kernel; write PREFIX.png, PREFIX.exr and a statistics report
     #[command(after_help = EXIT_STATUS_HELP)]
     Render(Box<render::RenderArgs>),
+    /// Combine the accumulation files of `trax render --sample-range A..B` (ranges of the same
+    /// render's samples, rendered apart) into the render of them all: PREFIX.accum, PREFIX.exr,
+    /// PREFIX.se.exr and PREFIX.png, the bytes one render of those samples gives
+    #[command(after_help = MERGE_HELP)]
+    Merge(merge::MergeArgs),
     /// Time a fixed workload (Cornell box, 512x512, 64 samples a pixel, steps 05 and 06) and
     /// print camera samples/s and rays/s
     Bench(bench::BenchArgs),
@@ -51,6 +56,14 @@ PNGs it wrote (the z-map: red where your render is brighter than the reference, 
 
 Exit status: 0 every step checked is done, 1 a step is not done (or the check could not run), 2 a \
 bad command line.";
+
+const MERGE_HELP: &str = "The files must come from the same render (scene files, kernel and its options, size, \
+depth, epsilon, background, seed, --pass-samples, trax version: an error names the setting that differs), \
+hold whole passes, and neither overlap nor leave a gap. The sums are integers (fixed point, 2^-64), so the \
+order of the files and the --threads of each render change no bit. scripts/slurm-reference.sh renders the \
+ranges as a Slurm job array and merges them.
+
+Exit status: 0 merged, 1 a file cannot be read, is damaged, or does not fit the others, 2 a bad command line.";
 
 /// Raised by the first Ctrl-C: the render stops after the current block and writes what its
 /// finished passes hold. A second Ctrl-C ends the process at once.
@@ -84,6 +97,7 @@ fn run(command: Command) -> Result<()> {
             let r = render::render_with(&args, &INTERRUPTED)?;
             print!("{}", render::summary(&r));
         }
+        Command::Merge(args) => print!("{}", merge::summary(&merge::run(&args)?, args.files.len())),
         Command::Bench(args) => print!("{}", bench::report_all(&args, &bench::bench(&args)?)),
         Command::Tonemap(args) => {
             let op = tonemap_cmd::tonemap_exr(&args)?;

@@ -88,6 +88,14 @@ pub struct RenderArgs {
     /// depends on --seed and --pass-samples, never on --threads [default: 16]
     #[arg(long, value_name = "N")]
     pub pass_samples: Option<u32>,
+    /// Render only samples A..B of every pixel (half-open; whole passes, so A and B are
+    /// multiples of --pass-samples) and save their sums in PREFIX.accum, for `trax merge` to
+    /// combine with the other ranges. Sample s lies in pass s / --pass-samples, whose random
+    /// numbers depend on --seed and the pass alone, so however a render is split, merging its
+    /// ranges gives the bytes of one render of them all. Instead of --num-samples; with
+    /// --resume, continues a range that was stopped
+    #[arg(long, value_name = "A..B", value_parser = parse_sample_range, conflicts_with = "num_samples")]
+    pub sample_range: Option<SampleRange>,
     /// Continue the render saved in PREFIX.accum up to --num-samples (same scene, kernel, size,
     /// seed and --pass-samples; the result is the same bytes as a render that never stopped)
     #[arg(long)]
@@ -142,6 +150,38 @@ impl Default for RenderArgs {
     }
 }
 
+/// Samples `start..end` of every pixel (`--sample-range`), half-open.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleRange {
+    pub start: u32,
+    pub end: u32,
+}
+
+impl std::fmt::Display for SampleRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}..{}", self.start, self.end)
+    }
+}
+
+/// Parses `A..B` (two whole numbers, `A < B <= 2^32 - 1`).
+pub fn parse_sample_range(text: &str) -> std::result::Result<SampleRange, String> {
+    let usage = "give the range as A..B, two whole numbers with A < B (samples A to B - 1 of every pixel), e.g. 0..64";
+    let (a, b) = text.split_once("..").ok_or_else(|| format!("`{text}` is not a range: {usage}"))?;
+    let number = |s: &str| -> std::result::Result<u32, String> {
+        let s = s.trim();
+        match s.parse::<u64>() {
+            Ok(v) => u32::try_from(v)
+                .map_err(|_| format!("{v} is too large: sample indices go up to {} (2^32 - 1)", u32::MAX)),
+            Err(_) => Err(format!("`{s}` in `{text}` is not a whole number: {usage}")),
+        }
+    };
+    let (start, end) = (number(a)?, number(b)?);
+    if end <= start {
+        return Err(format!("the range {start}..{end} is empty: B must be greater than A ({usage})"));
+    }
+    Ok(SampleRange { start, end })
+}
+
 /// `--pass-samples` when it is not given.
 pub const DEFAULT_PASS_SAMPLES: u32 = 16;
 
@@ -160,6 +200,10 @@ pub(super) struct Checked {
     pub entry: Entry,
     /// Samples a pixel in each pass, as `--pass-samples` (or the timed render's one pass) asks.
     pub pass_samples: u32,
+    /// The first pass the render's sums start at (`--sample-range`'s A / pass size; else 0),
+    /// and the samples a pixel they are to hold (B - A, or `--num-samples`).
+    pub first_pass: u32,
+    pub samples: u32,
     pub tonemap: ToneMapKind,
 }
 
@@ -286,6 +330,26 @@ impl RenderArgs {
                 "--pass-samples {pass_samples} is out of range: 1 to {MAX_SAMPLES} samples a pixel"
             )));
         }
+        let (first_pass, samples) = match self.sample_range {
+            None => (0, self.num_samples),
+            Some(range) => {
+                if self.timed() {
+                    return Err(Error::usage(format!(
+                        "--sample-range {range} with {}: a timed render runs all its samples in one pass; leave out one of the two",
+                        self.timing_flag()
+                    )));
+                }
+                let p = pass_samples;
+                if range.start % p != 0 || range.end % p != 0 {
+                    return Err(Error::usage(format!(
+                        "--sample-range {range} with --pass-samples {p}: a range is made of whole passes, so A and B must be \
+                         multiples of {p}; the nearest: {}",
+                        nearest_ranges(range, p)
+                    )));
+                }
+                (range.start / p, range.end - range.start)
+            }
+        };
         if self.max_passes == Some(0) {
             return Err(Error::usage("--max-passes 0: run at least one pass (or leave it out)"));
         }
@@ -293,6 +357,25 @@ impl RenderArgs {
             return Err(Error::usage("--threads 0: give at least one host thread (or leave it out for all cores)"));
         }
         let tonemap = self.tone.kind(entry.tonemap)?;
-        Ok(Checked { entry, pass_samples, tonemap })
+        Ok(Checked { entry, pass_samples, first_pass, samples, tonemap })
     }
+}
+
+/// The ranges of whole passes of `p` samples nearest `range`: the smallest that holds it, and
+/// the largest inside it when there is one.
+fn nearest_ranges(range: SampleRange, p: u32) -> String {
+    let (p64, a, b) = (p as u64, range.start as u64, range.end as u64);
+    let (down, up) = (a / p64 * p64, b.div_ceil(p64) * p64);
+    let (inner_a, inner_b) = (a.div_ceil(p64) * p64, b / p64 * p64);
+    let mut text = if up <= u32::MAX as u64 { format!("{down}..{up}") } else { String::new() };
+    if inner_b > inner_a && (inner_a, inner_b) != (down, up) {
+        if !text.is_empty() {
+            text += " or ";
+        }
+        text += &format!("{inner_a}..{inner_b}");
+    }
+    if text.is_empty() {
+        text = format!("a range of multiples of {p}");
+    }
+    text
 }

@@ -30,7 +30,9 @@ use trax_sim::scene::Scene;
 use trax_sim::timing::config::MachineConfig;
 use trax_sim::timing::report::TimingReport;
 
-pub use args::{DEFAULT_PASS_SAMPLES, FIRST_LOOK_SAMPLES, FIRST_LOOK_STEP, RenderArgs};
+pub use args::{
+    DEFAULT_PASS_SAMPLES, FIRST_LOOK_SAMPLES, FIRST_LOOK_STEP, RenderArgs, SampleRange, parse_sample_range,
+};
 pub use mem_file::write_mem_file;
 pub use plan::with_heap;
 pub use summary::summary;
@@ -65,6 +67,10 @@ pub struct Rendered {
     /// stop part way through a pass, the pixels of its finished blocks have `samples_max`.
     pub samples: u32,
     pub samples_max: u32,
+    /// The index of the first sample in the image (`--sample-range`'s A; else 0), and the
+    /// range asked for.
+    pub first_sample: u64,
+    pub sample_range: Option<SampleRange>,
     /// Samples a pixel in a pass (`--pass-samples`; a timed render: all of them).
     pub pass_samples: u32,
     pub passes: u32,
@@ -99,7 +105,7 @@ pub fn render(args: &RenderArgs) -> Result<Rendered> {
 pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered> {
     let mut plan = plan::Plan::new(args)?;
     let ran = passes::run(&mut plan, cancel)?;
-    let plan::Plan { entry, kernel, tonemap, scene, machine, timing, files, acc, .. } = plan;
+    let plan::Plan { entry, kernel, tonemap, scene, machine, timing, files, acc, samples, .. } = plan;
     let (image, tonemap) = outputs::write_images(args, &files, &acc, tonemap)?;
     let timing = timing.map(|(config, model)| Timed {
         machine: model.describe(),
@@ -118,6 +124,8 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered> {
         tonemap,
         samples: acc.samples,
         samples_max: acc.max_samples(),
+        first_sample: acc.sample_range().0,
+        sample_range: args.sample_range,
         pass_samples: acc.pass_samples,
         passes: acc.passes,
         passes_this_run: ran.passes_run,
@@ -128,7 +136,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered> {
         timing,
     };
     if let Some(json) = &files.json {
-        outputs::write_json(json, args, &rendered)?;
+        outputs::write_json(json, args, samples, &rendered)?;
     }
     Ok(rendered)
 }

@@ -117,8 +117,12 @@ struct SampleSummary {
     /// Samples a pixel in the image (after a stop part way through a pass, some pixels have
     /// more: those of the blocks it finished).
     per_pixel: u32,
-    /// `--num-samples`: what the render is to reach (`complete` says whether it has).
+    /// `--num-samples` (or the length of `--sample-range`): what the render is to reach
+    /// (`complete` says whether it has).
     requested: u32,
+    /// `--sample-range`, as `A..B`, for a render of a range.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    range: Option<String>,
     /// `--pass-samples` (a timed render: all samples in one pass).
     pass_samples: u32,
     passes: u32,
@@ -146,7 +150,7 @@ struct SimulatedMachine<'a> {
 }
 
 /// Writes `--json`'s report of `r` to `path`.
-pub(super) fn write_json(path: &Path, args: &RenderArgs, r: &Rendered) -> Result<()> {
+pub(super) fn write_json(path: &Path, args: &RenderArgs, requested: u32, r: &Rendered) -> Result<()> {
     let (scene, machine) = (&r.scene, &r.machine);
     let report = JsonReport {
         kernel: r.kernel,
@@ -165,7 +169,8 @@ pub(super) fn write_json(path: &Path, args: &RenderArgs, r: &Rendered) -> Result
         seed: args.seed,
         samples: SampleSummary {
             per_pixel: r.samples,
-            requested: args.num_samples,
+            requested,
+            range: args.sample_range.map(|r| r.to_string()),
             pass_samples: r.pass_samples,
             passes: r.passes,
             passes_this_run: r.passes_this_run,

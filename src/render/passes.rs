@@ -30,8 +30,9 @@ pub(super) struct Ran {
     pub passes_run: u32,
 }
 
-/// Runs the passes `plan.acc` still lacks, up to `--num-samples` (or `--max-passes`, or
-/// `cancel`), adding each to `plan.acc` and saving it when the render has more than one pass.
+/// Runs the passes `plan.acc` still lacks, up to `plan.samples` (`--num-samples`, or the
+/// length of `--sample-range`; or `--max-passes`, or `cancel`), adding each to `plan.acc` and
+/// saving it when the render has more than one pass or renders a range.
 pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     let args = plan.args;
     let acc = &mut plan.acc;
@@ -44,7 +45,8 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     };
 
     let per_pass = acc.pass_samples;
-    let remaining_passes = args.num_samples.saturating_sub(acc.samples).div_ceil(per_pass);
+    let target = plan.samples;
+    let remaining_passes = target.saturating_sub(acc.samples).div_ceil(per_pass);
     let kernel_passes = kernel.passes().max(1) as u64;
     let pixels = args.width as u64 * args.height as u64;
     let total = remaining_passes as u64 * kernel_passes * pixels;
@@ -58,18 +60,19 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     let mut host_threads = 0;
     let mut ending = Ending::Complete;
     let mut passes_run = 0u32;
-    while acc.samples < args.num_samples {
+    while acc.samples < target {
         if args.max_passes.is_some_and(|m| passes_run >= m) {
             ending = Ending::Stopped;
             break;
         }
         // a pass stopped part way is finished first, with its own sample count
-        let samples =
-            if acc.has_partial() { acc.partial_samples } else { per_pass.min(args.num_samples - acc.samples) };
+        let samples = if acc.has_partial() { acc.partial_samples } else { per_pass.min(target - acc.samples) };
         let selected: Option<Vec<bool>> = acc.has_partial().then(|| acc.partial_blocks.iter().map(|d| !d).collect());
         machine.memory().write_i32s(header::NUM_SAMPLES as usize, &[samples as i32]);
         let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
-        let options = RunOptions { seed: accumulate::pass_seed(args.seed, acc.passes), threads: args.threads };
+        // pass k of the whole sequence, whichever range renders it
+        let seed = accumulate::pass_seed(args.seed, acc.first_pass + acc.passes);
+        let options = RunOptions { seed, threads: args.threads };
         let ran = match model.as_deref_mut() {
             Some(model) => run_timed(machine, kernel, &options, model, Some(&callback), cancel).map(|result| {
                 let done = vec![true; runner::blocks(args.width, args.height)];
@@ -111,7 +114,7 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
         } else {
             passes_run += 1;
         }
-        if remaining_passes > 1 || args.resume || acc.passes > 1 || stopped {
+        if remaining_passes > 1 || args.resume || acc.passes > 1 || stopped || args.sample_range.is_some() {
             save(acc)?;
         }
         if stopped {

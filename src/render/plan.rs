@@ -17,7 +17,7 @@ use trax_sim::timing::model::TimingModel;
 use super::RenderArgs;
 use super::args::Checked;
 use super::outputs::{self, Files};
-use crate::accumulate::{self, Accumulation};
+use crate::accumulate::{self, Accumulation, Identity};
 use crate::error::{Error, Result};
 use crate::kernels::Entry;
 
@@ -37,6 +37,42 @@ pub(super) struct Plan<'a> {
     pub files: Files,
     /// The sum the render starts from: empty, or the saved render it continues.
     pub acc: Accumulation,
+    /// The samples a pixel the sums are to hold when the render is done (`--num-samples`, or
+    /// the length of `--sample-range`).
+    pub samples: u32,
+}
+
+/// A hash of the bytes of the files the scene was read from ([`accumulate::hash_files`]): the
+/// OBJ, the MTL libraries its `mtllib` lines name, the view and the light file.
+fn scene_files_hash(scene: &Scene) -> std::result::Result<u64, String> {
+    let read = |path: &Path| crate::read_scene_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()));
+    let obj = read(&scene.model_path)?;
+    let mut files = vec![("obj".to_string(), obj.clone())];
+    let dir = scene.model_path.parent().unwrap_or(Path::new(""));
+    for line in String::from_utf8_lossy(&obj).lines() {
+        let line = line.trim();
+        let Some(rest) = line.strip_prefix("mtllib").filter(|r| r.starts_with(char::is_whitespace)) else {
+            continue;
+        };
+        let rest = rest.trim();
+        // as the OBJ reader does: one name with spaces if that file exists, else several
+        let whole = dir.join(rest);
+        let names: Vec<&str> =
+            if crate::read_scene_file(&whole).is_ok() { vec![rest] } else { rest.split_whitespace().collect() };
+        for name in names {
+            // a library the reader could not read would have failed the load
+            if let Ok(bytes) = crate::read_scene_file(&dir.join(name)) {
+                files.push(("mtl".to_string(), bytes));
+            }
+        }
+    }
+    for (role, path) in [("view", &scene.view_path), ("light", &scene.light_path)] {
+        if let Some(path) = path {
+            files.push((role.to_string(), read(path)?));
+        }
+    }
+    let refs: Vec<(&str, &[u8])> = files.iter().map(|(r, b)| (r.as_str(), b.as_ref())).collect();
+    Ok(accumulate::hash_files(&refs))
 }
 
 /// Validates `settings` and gives them the heap `kernel` asks for at `settings.num_samples`
@@ -68,7 +104,7 @@ impl<'a> Plan<'a> {
     /// Checks the flags, reads the files, lays the scene out and prepares the outputs. Warnings
     /// about the scene go to stderr.
     pub fn new(args: &'a RenderArgs) -> Result<Plan<'a>> {
-        let Checked { entry, pass_samples, tonemap } = args.check()?;
+        let Checked { entry, pass_samples, first_pass, samples, tonemap } = args.check()?;
         let machine_config = if args.timed() { Some(args.machine_config()?) } else { None };
         let files = Files::of(args);
         // The saved render comes first: how far it got decides how large the passes still to
@@ -81,7 +117,7 @@ impl<'a> Plan<'a> {
         let mut settings = args.settings();
         // Each pass writes its own count to word 17; the fingerprint of a saved render leaves
         // out that word and the heap, so a continuation may lay out another pass size.
-        settings.num_samples = largest_pass(pass_samples, args.num_samples, saved.as_ref());
+        settings.num_samples = largest_pass(pass_samples, samples, saved.as_ref());
         let settings = with_heap(settings, kernel.as_ref())?;
         let paths = args.scene_paths();
         let scene = crate::load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
@@ -109,32 +145,49 @@ impl<'a> Plan<'a> {
         if let Some(json) = &files.json {
             outputs::prepare_directory(json)?;
         }
-        let identity = format!("{} {:?} depth {} epsilon {}", entry.name, args.path, args.ray_depth, args.epsilon);
-        let fresh = Accumulation::new(
-            args.width,
-            args.height,
-            args.seed,
-            pass_samples,
-            accumulate::fingerprint(&machine, &identity),
-        );
+        let scene_files = scene_files_hash(&scene).map_err(Error::input)?;
+        let hardware = settings.hardware;
+        let rest = Identity::default()
+            .with("kernel", entry.name)
+            .with("path-options", format!("{:?}", args.path))
+            .with("ray-depth", args.ray_depth)
+            .with("epsilon", args.epsilon)
+            .with("far", args.far_value)
+            .with("background", format!("{:?}", args.background_colour()))
+            .with(
+                "hardware",
+                format!(
+                    "{} L2s, {} TMs, {} thread processors of {} threads",
+                    hardware.num_l2s, hardware.num_tms, hardware.thread_procs, hardware.threads_per_proc
+                ),
+            )
+            .with("scene-files", format!("{scene_files:016x}"))
+            .with("memory", format!("{:016x}", accumulate::memory_fingerprint(&machine)));
+        let identity = Accumulation::identity_for(args.width, args.height, args.seed, pass_samples, rest);
+        let fresh = Accumulation::new(identity, first_pass).map_err(Error::failed)?;
         let acc = match saved {
             Some(saved) => {
-                saved
-                    .matches(&fresh)
-                    .map_err(|e| Error::input(format!("cannot resume from {}: {e}", files.state.display())))?;
-                if saved.samples >= args.num_samples {
+                let cannot = |e: String| Error::input(format!("cannot resume from {}: {e}", files.state.display()));
+                saved.matches(&fresh).map_err(cannot)?;
+                if saved.first_pass != first_pass {
+                    let (a, b) = saved.sample_range();
+                    return Err(cannot(format!(
+                        "it holds samples {a}..{b}, this render starts at sample {} (--sample-range)",
+                        first_pass as u64 * pass_samples as u64
+                    )));
+                }
+                if saved.samples >= samples {
                     eprintln!(
-                        "{} already holds {} samples a pixel (--num-samples {}): writing the images again",
+                        "{} already holds {} samples a pixel (of the {samples} asked for): writing the images again",
                         files.state.display(),
                         saved.samples,
-                        args.num_samples
                     );
                 }
                 saved
             }
             None => fresh,
         };
-        Ok(Plan { args, entry, kernel, tonemap, scene, machine, timing, files, acc })
+        Ok(Plan { args, entry, kernel, tonemap, scene, machine, timing, files, acc, samples })
     }
 }
 
@@ -158,7 +211,8 @@ mod tests {
         assert_eq!(largest_pass(16, 4, None), 4);
         assert_eq!(largest_pass(16, 16, None), 16);
         assert_eq!(largest_pass(16, 100, None), 16);
-        let mut saved = Accumulation::new(8, 8, 0, 16, 0);
+        let id = |w, h| Accumulation::identity_for(w, h, 0, 16, Identity::default());
+        let mut saved = Accumulation::new(id(8, 8), 0).unwrap();
         saved.add_blocks(&[glam::Vec3::ZERO; 64], 16, &[true]);
         // 16 done: a continuation to 20 runs one pass of 4, to 64 passes of 16
         assert_eq!(largest_pass(16, 20, Some(&saved)), 4);
@@ -166,7 +220,7 @@ mod tests {
         // nothing left to render: still a valid sample count
         assert_eq!(largest_pass(16, 16, Some(&saved)), 1);
         // a pass stopped part way (10 x 10 pixels: two blocks, one finished) is finished first
-        let mut partial = Accumulation::new(10, 10, 0, 16, 0);
+        let mut partial = Accumulation::new(id(10, 10), 0).unwrap();
         partial.add_blocks(&[glam::Vec3::ZERO; 100], 12, &[true, false]);
         assert!(partial.has_partial());
         assert_eq!(largest_pass(16, 12, Some(&partial)), 12);

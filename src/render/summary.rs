@@ -19,6 +19,10 @@ pub fn summary(r: &Rendered) -> String {
         s.height,
         r.samples
     );
+    if let Some(range) = r.sample_range {
+        text +=
+            &format!(" (samples {}..{}, --sample-range {range})", r.first_sample, r.first_sample + r.samples as u64);
+    }
     if r.passes > 1 {
         text += &format!(" in {} passes", r.passes);
         if r.passes_this_run != r.passes {
