@@ -307,6 +307,11 @@ impl RenderArgs {
             // later, its caches would see another access pattern, and its cycles would cover
             // part of it.
             let flag = self.timing_flag();
+            if let Some(range) = self.sample_range {
+                return Err(Error::usage(format!(
+                    "--sample-range {range} with {flag}: a timed render runs all its samples in one pass; leave out one of the two"
+                )));
+            }
             let one_pass =
                 "a timed render runs all its --num-samples in one pass, so that the timing model sees the whole render";
             if let Some(n) = self.pass_samples {
@@ -333,12 +338,6 @@ impl RenderArgs {
         let (first_pass, samples) = match self.sample_range {
             None => (0, self.num_samples),
             Some(range) => {
-                if self.timed() {
-                    return Err(Error::usage(format!(
-                        "--sample-range {range} with {}: a timed render runs all its samples in one pass; leave out one of the two",
-                        self.timing_flag()
-                    )));
-                }
                 let p = pass_samples;
                 if range.start % p != 0 || range.end % p != 0 {
                     return Err(Error::usage(format!(

@@ -48,8 +48,10 @@ pub fn summary(r: &Rendered) -> String {
     );
     text += &format!("PNG tone mapped: {}\n", describe(&r.tonemap));
     text += &format!("Wrote {} and {}", r.png.display(), r.exr.display());
-    if let Some(state) = &r.state {
-        text += &format!(" (the sum so far: {})", state.display());
+    match (&r.state, r.sample_range) {
+        (Some(state), Some(_)) => text += &format!(" (the range's sums, for `trax merge`: {})", state.display()),
+        (Some(state), None) => text += &format!(" (the sum so far: {})", state.display()),
+        (None, _) => {}
     }
     text.push('\n');
     if r.ending == Ending::Stopped {
