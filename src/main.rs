@@ -48,6 +48,11 @@ enum Command {
     /// to reread. Exit status 0 only when every step checked is done
     #[command(after_help = CHECK_HELP)]
     Check(course::check::CheckArgs),
+    /// Grade a submission step by step (each step with the reference solutions of the others),
+    /// with the public and the hidden tests, each test file in a sandboxed process with limits;
+    /// write results.json in Gradescope's format
+    #[command(after_help = EXIT_STATUS_HELP)]
+    Grade(Box<course::grade::GradeArgs>),
 }
 
 const CHECK_HELP: &str = "Each step's tests run in a process of their own (cargo test -p STEP --locked), built \
@@ -107,6 +112,7 @@ fn run(command: Command) -> Result<()> {
             println!("Wrote {} ({})", args.output.display(), tonemap_cmd::describe(&op));
         }
         Command::Release(args) => print!("{}", course::release::run(&args)?),
+        Command::Grade(args) => print!("{}", course::grade::run(&args)?),
         Command::Check(args) => {
             if !course::check::run(&args)? {
                 std::process::exit(trax_course::error::EXIT_FAILURE as i32);

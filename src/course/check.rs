@@ -12,14 +12,15 @@
 use std::collections::BTreeSet;
 use std::ffi::OsString;
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Read};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use super::process::{self, Ending, Limits};
 use super::release::{find_workspace, package_name};
 use super::todo::{Site, TODO_PREFIX, step_of_file};
 use crate::error::{Error, Result};
@@ -297,7 +298,7 @@ pub fn row(r: &StepReport) -> String {
     out
 }
 
-fn describe_todo(todo: &Todo) -> String {
+pub fn describe_todo(todo: &Todo) -> String {
     let site = match &todo.function {
         Some(f) => format!("`{f}` in {}:{}", todo.file, todo.line),
         None => format!("{}:{}", todo.file, todo.line),
@@ -349,8 +350,8 @@ impl Runner {
         }
         let mut build = self.cargo();
         build.args(["test", "-p", &step.package, "--locked", "--no-run", "--message-format", "short"]);
-        let built = run_limited(build, None);
-        if !built.success {
+        let built = process::run(build, Limits::default());
+        if !built.success() {
             report.status = Status::DoesNotCompile;
             report.compile_errors = Some(first_errors(&built.output));
             report.reread = reread(&self.workspace, step, None);
@@ -362,7 +363,8 @@ impl Runner {
         }
         let mut test = self.cargo();
         test.args(["test", "-p", &step.package, "--locked", "--no-fail-fast", "--", "--color", "never"]);
-        let ran = run_limited(test, Some(self.timeout));
+        let ran = process::run(test, Limits { wall: Some(self.timeout), output: None });
+        let timed_out = matches!(ran.ending, Ending::TimedOut(_));
         if progress {
             eprint!("                      \r");
         }
@@ -387,14 +389,14 @@ impl Runner {
         todos.sort_by(|a, b| (!own(a), &a.file, a.line).cmp(&(!own(b), &b.file, b.line)));
         report.todo = todos.into_iter().next();
         report.failure = failures.into_iter().next();
-        report.status = if ran.timed_out {
+        report.status = if timed_out {
             report.still_running = parsed.still_running;
             Status::TimedOut
         } else if report.failure.is_some() {
             Status::Failing
         } else if report.todo.is_some() {
             Status::NotStarted
-        } else if ran.success && report.passed > 0 {
+        } else if ran.success() && report.passed > 0 {
             Status::Done
         } else {
             // cargo failed without a failing test: a test binary that died (an abort, a stack
@@ -411,76 +413,6 @@ impl Runner {
         report.seconds = started.elapsed().as_secs_f64();
         report
     }
-}
-
-/// What a command printed (stdout and stderr, in order) and how it ended.
-struct Ran {
-    output: String,
-    success: bool,
-    timed_out: bool,
-}
-
-/// Runs `cmd` with stdout and stderr in one pipe, stopping it (and every process it started)
-/// after `limit`.
-fn run_limited(mut cmd: Command, limit: Option<Duration>) -> Ran {
-    let (mut reader, writer) = match std::io::pipe() {
-        Ok(pipe) => pipe,
-        Err(e) => return Ran { output: format!("cannot make a pipe: {e}"), success: false, timed_out: false },
-    };
-    let Ok(writer2) = writer.try_clone() else {
-        return Ran { output: "cannot duplicate a pipe".into(), success: false, timed_out: false };
-    };
-    cmd.stdout(writer).stderr(writer2);
-    #[cfg(unix)]
-    {
-        use std::os::unix::process::CommandExt;
-        cmd.process_group(0);
-    }
-    let mut child = match cmd.spawn() {
-        Ok(child) => child,
-        Err(e) => {
-            return Ran {
-                output: format!("cannot run cargo: {e} (is cargo on PATH?)"),
-                success: false,
-                timed_out: false,
-            };
-        }
-    };
-    drop(cmd); // closes our copies of the pipe's writing end
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut bytes = Vec::new();
-        let _ = reader.read_to_end(&mut bytes);
-        let _ = tx.send(bytes);
-    });
-    let started = Instant::now();
-    let (status, timed_out) = loop {
-        match child.try_wait() {
-            Ok(Some(status)) => break (Some(status), false),
-            Ok(None) if limit.is_some_and(|l| started.elapsed() > l) => {
-                stop(&mut child);
-                break (None, true);
-            }
-            Ok(None) => std::thread::sleep(Duration::from_millis(50)),
-            Err(_) => break (None, false),
-        }
-    };
-    let output = rx.recv_timeout(Duration::from_secs(10)).unwrap_or_default();
-    Ran {
-        output: String::from_utf8_lossy(&output).into_owned(),
-        success: status.is_some_and(|s| s.success()),
-        timed_out,
-    }
-}
-
-/// Stops `child` and the processes it started (the test binaries under cargo).
-fn stop(child: &mut Child) {
-    #[cfg(unix)]
-    {
-        let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", child.id())]).status();
-    }
-    let _ = child.kill();
-    let _ = child.wait();
 }
 
 /// The tests of a `cargo test` log.
@@ -585,7 +517,7 @@ fn binary_name(running: &str) -> String {
 
 /// The `todo!()` a failed test hit, if it hit one: its place (the last `panicked at` before
 /// the message: a kernel's panic is reported inside the runner's error) and its task.
-fn todo_in(output: &str, workspace: &Path) -> Option<Todo> {
+pub fn todo_in(output: &str, workspace: &Path) -> Option<Todo> {
     let at = output.find(TODO_PREFIX)?;
     let before = &output[..at];
     let location = before.rfind("panicked at ").map(|p| &before[p + "panicked at ".len()..]).and_then(|rest| {
@@ -602,7 +534,7 @@ fn todo_in(output: &str, workspace: &Path) -> Option<Todo> {
 }
 
 /// What a failed test said: from its `panicked at` on, without libtest's notes.
-fn failure_message(output: &str) -> String {
+pub fn failure_message(output: &str) -> String {
     let from = output.find("panicked at ").map_or(0, |p| p + "panicked at ".len());
     let text = &output[from..];
     let mut lines: Vec<&str> = Vec::new();
@@ -628,7 +560,7 @@ fn failure_message(output: &str) -> String {
 }
 
 /// The PNG paths an image check printed (`  z-map: PATH`, `  student: PATH`, `  reference: PATH`).
-fn images_in(output: &str) -> Vec<String> {
+pub fn images_in(output: &str) -> Vec<String> {
     output
         .lines()
         .map(str::trim)
@@ -638,7 +570,7 @@ fn images_in(output: &str) -> Vec<String> {
 }
 
 /// The compiler's first errors from a `--message-format short` build: every `error` line.
-fn first_errors(output: &str) -> String {
+pub fn first_errors(output: &str) -> String {
     let errors: Vec<&str> = output
         .lines()
         .filter(|l| l.contains(": error") || l.starts_with("error"))

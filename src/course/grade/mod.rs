@@ -1,0 +1,450 @@
+//! `trax grade SUBMISSION --out DIR`: grades what a student made from the release, one step at
+//! a time, with the public tests and the hidden grading tests, for Gradescope.
+//!
+//! - Only `steps/*/src/**` comes from the submission ([`submission`]); the tests, trax-sim,
+//!   the scenes, the references, the manifests and `Cargo.lock` are the instructor's
+//!   ([`tree`]).
+//! - Step N is built with the student's step N and the reference solutions of every other
+//!   step, so a mistake in step 03 costs points in step 03 only. A second, *integrated* run has
+//!   every step the student's own; the rubric says whether it is the score or a report beside
+//!   it ([`rubric::Integrated`]).
+//! - Every test file is a group, graded in a process of its own ([`sandbox`]) with limits on
+//!   wall time, memory and output: an endless loop, a crash or a flood of printing costs that
+//!   group only, and says so. A step that does not compile scores 0, with the compiler's first
+//!   errors; the other steps are still graded.
+//! - The build runs outside the sandbox: it compiles the student's code but runs none of it (a
+//!   submission brings no build script or dependency, only sources).
+//! - The tests are seeded, so the same submission gets the same score every time and at any
+//!   thread count.
+//!
+//! Out: `DIR/results.json` in Gradescope's autograder format ([`results`]), `DIR/logs/` with
+//! every group's output, and `DIR/images/` with the pictures of the image checks that failed.
+
+pub mod results;
+pub mod rubric;
+pub mod sandbox;
+pub mod submission;
+pub mod tree;
+
+use std::collections::BTreeMap;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use crate::course::check::{self, Step};
+use crate::course::process::{self, Ending, Limits};
+use crate::course::release::find_workspace;
+use crate::error::{Error, Result};
+use rubric::{CourseTests, Group, Rubric};
+use sandbox::Sandbox;
+use submission::Submission;
+use tree::Instructor;
+
+/// `trax grade`'s flags.
+#[derive(clap::Args, Debug, Clone)]
+pub struct GradeArgs {
+    /// The submission: a folder laid out like the release, or a .zip of one (a git checkout is
+    /// a folder). Only steps/*/src/** is taken from it
+    pub submission: PathBuf,
+    /// Write results.json (Gradescope's format), logs/ and images/ here
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The rubric (TOML): points and visibility of each test file [default: grading/rubric.toml
+    /// of the course]
+    #[arg(long, value_name = "FILE")]
+    pub rubric: Option<PathBuf>,
+    /// The course workspace, with the reference solutions and the hidden tests (default: the one
+    /// the current directory is in)
+    #[arg(long, value_name = "DIR")]
+    pub workspace: Option<PathBuf>,
+    /// Seconds a test file may run before it is stopped
+    #[arg(long, value_name = "SECONDS", default_value_t = 300)]
+    pub timeout: u64,
+    /// Address space a test file may use, in MiB
+    #[arg(long, value_name = "MIB", default_value_t = 8192)]
+    pub memory: u64,
+    /// Bytes of output a test file may print before it is stopped
+    #[arg(long, value_name = "BYTES", default_value_t = 4 << 20)]
+    pub max_output: usize,
+    /// Run the student's code without bubblewrap even where it is installed
+    #[arg(long)]
+    pub unsandboxed: bool,
+    /// Leave out the integrated run (every step the student's own)
+    #[arg(long)]
+    pub no_integrated: bool,
+    /// Where the grading tree and its builds live [default: grade/ in the cargo target directory]
+    #[arg(long, value_name = "DIR")]
+    pub work_dir: Option<PathBuf>,
+}
+
+/// How one test came out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestResult {
+    /// `step 04: warps: cosine pdf integrates to one`.
+    pub name: String,
+    pub passed: bool,
+    pub score: f64,
+    pub max_score: f64,
+    pub output: String,
+}
+
+/// A test file's results.
+#[derive(Clone, Debug)]
+pub struct GroupResult {
+    pub group: Group,
+    pub tests: Vec<TestResult>,
+    /// What went wrong with the file as a whole: not built, timed out, crashed, printed too much.
+    pub problem: Option<String>,
+    /// PNGs of failed image checks, copied under `DIR/images/`.
+    pub images: Vec<PathBuf>,
+    pub seconds: f64,
+}
+
+impl GroupResult {
+    pub fn score(&self) -> f64 {
+        self.tests.iter().map(|t| t.score).sum()
+    }
+}
+
+/// A step's results in one run.
+#[derive(Clone, Debug)]
+pub struct StepResult {
+    pub number: u32,
+    pub name: String,
+    pub groups: Vec<GroupResult>,
+    /// Why nothing ran: not submitted, does not compile.
+    pub problem: Option<String>,
+    pub build_seconds: f64,
+    pub test_seconds: f64,
+}
+
+impl StepResult {
+    pub fn score(&self) -> f64 {
+        self.groups.iter().map(GroupResult::score).sum()
+    }
+    pub fn max_score(&self) -> f64 {
+        self.groups.iter().map(|g| g.group.points).sum()
+    }
+}
+
+/// A graded submission.
+#[derive(Clone, Debug)]
+pub struct Graded {
+    pub submission: PathBuf,
+    pub rubric: Rubric,
+    /// Step by step, each with the reference solutions of the other steps.
+    pub per_step: Vec<StepResult>,
+    /// Every step the student's own; `None` with `--no-integrated`.
+    pub integrated: Option<Vec<StepResult>>,
+    pub ignored: Vec<String>,
+    pub sandbox: String,
+    pub seconds: f64,
+}
+
+impl Graded {
+    /// The score, as the rubric counts it.
+    pub fn score(&self) -> f64 {
+        match (&self.rubric.integrated, &self.integrated) {
+            (rubric::Integrated::Score, Some(run)) => run.iter().map(StepResult::score).sum(),
+            _ => self.per_step.iter().map(StepResult::score).sum(),
+        }
+    }
+}
+
+/// `trax grade`: grades the submission, writes `DIR`, and returns the summary to print.
+pub fn run(args: &GradeArgs) -> Result<String> {
+    let graded = grade(args)?;
+    results::write(&graded, &args.out)?;
+    Ok(results::summary(&graded, &args.out))
+}
+
+/// Grades `args.submission`.
+pub fn grade(args: &GradeArgs) -> Result<Graded> {
+    let started = Instant::now();
+    let workspace = match &args.workspace {
+        Some(dir) => dir.clone(),
+        None => {
+            find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
+        }
+    };
+    let course = CourseTests::read(&workspace)?;
+    let rubric_path = args.rubric.clone().unwrap_or_else(|| rubric::default_path(&workspace));
+    let rubric = rubric::read(&rubric_path, &course)?;
+    let submission = Submission::read(&args.submission)?;
+    let instructor = Instructor::read(&workspace)?;
+    let steps = check::steps(&workspace)?;
+    let (sandbox, sandbox_note) = Sandbox::detect(args.unsandboxed);
+
+    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| workspace.join("target"), PathBuf::from);
+    let work = args.work_dir.clone().unwrap_or_else(|| target.join("grade"));
+    let grader = Grader {
+        tree: work.join("tree"),
+        target,
+        out: args.out.clone(),
+        sandbox,
+        limits: Limits {
+            wall: Some(Duration::from_secs(args.timeout.max(1))),
+            output: Some(args.max_output.max(1024)),
+        },
+        memory: args.memory.max(64),
+    };
+    std::fs::create_dir_all(&args.out).map_err(|e| Error::failed(format!("{}: {e}", args.out.display())))?;
+
+    let mut per_step = Vec::new();
+    for step in &steps {
+        let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
+            submission.steps.get(&step.dir_name).map(|src| (step.dir_name.as_str(), src)).into_iter().collect();
+        let files = instructor.with_sources(&mine);
+        let submitted = !mine.is_empty();
+        per_step.push(grader.step(step, &rubric, &files, submitted, "")?);
+    }
+    let integrated = if args.no_integrated {
+        None
+    } else {
+        let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
+            submission.steps.iter().map(|(dir, src)| (dir.as_str(), src)).collect();
+        let files = instructor.with_sources(&mine);
+        let mut run = Vec::new();
+        for step in &steps {
+            let submitted = mine.contains_key(step.dir_name.as_str());
+            run.push(grader.step(step, &rubric, &files, submitted, "integrated-")?);
+        }
+        Some(run)
+    };
+    let _ = std::fs::remove_dir_all(args.out.join(".scratch"));
+    Ok(Graded {
+        submission: args.submission.clone(),
+        rubric,
+        per_step,
+        integrated,
+        ignored: submission.ignored,
+        sandbox: sandbox_note,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Builds and runs one grading job's steps.
+struct Grader {
+    /// The grading tree.
+    tree: PathBuf,
+    /// Cargo's target directory.
+    target: PathBuf,
+    out: PathBuf,
+    sandbox: Sandbox,
+    limits: Limits,
+    memory: u64,
+}
+
+impl Grader {
+    /// Grades `step` in a tree holding `files`; `prefix` tells the runs apart in `logs/`.
+    fn step(
+        &self,
+        step: &Step,
+        rubric: &Rubric,
+        files: &BTreeMap<PathBuf, Vec<u8>>,
+        submitted: bool,
+        prefix: &str,
+    ) -> Result<StepResult> {
+        let groups: Vec<&Group> = rubric.groups.iter().filter(|g| g.step == step.number).collect();
+        let mut result = StepResult {
+            number: step.number,
+            name: step.name.clone(),
+            groups: Vec::new(),
+            problem: None,
+            build_seconds: 0.0,
+            test_seconds: 0.0,
+        };
+        let fail_all = |result: &mut StepResult, problem: String| {
+            result.groups = groups.iter().map(|g| unrun(g, &problem)).collect();
+            result.problem = Some(problem);
+        };
+        if !submitted {
+            fail_all(&mut result, format!("not submitted: the submission has no steps/{}/src/", step.dir_name));
+            return Ok(result);
+        }
+        tree::sync(&self.tree, files)?;
+        let started = Instant::now();
+        let built = self.build(&step.package);
+        result.build_seconds = started.elapsed().as_secs_f64();
+        let executables = match built {
+            Ok(executables) => executables,
+            Err(errors) => {
+                fail_all(&mut result, format!("does not compile:\n{errors}"));
+                return Ok(result);
+            }
+        };
+        let started = Instant::now();
+        for group in groups {
+            let target = if group.hidden_test { tree::grading_target(&group.file) } else { group.file.clone() };
+            let log = self.out.join("logs").join(format!("{prefix}step{:02}-{target}.txt", step.number));
+            let result_of = match executables.get(&target) {
+                Some(exe) => self.run_group(step, group, exe, &log, prefix),
+                None => unrun(group, &format!("no test target {target} was built")),
+            };
+            result.groups.push(result_of);
+        }
+        result.test_seconds = started.elapsed().as_secs_f64();
+        Ok(result)
+    }
+
+    /// `cargo test -p PACKAGE --no-run` in the tree: the test targets' executables by name, or
+    /// the compiler's first errors.
+    fn build(&self, package: &str) -> std::result::Result<BTreeMap<String, PathBuf>, String> {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let mut cmd = Command::new(cargo);
+        cmd.current_dir(&self.tree)
+            .args(["test", "-p", package, "--no-run", "--locked", "--offline", "--message-format", "json"])
+            .env("CARGO_TARGET_DIR", &self.target)
+            .env("CARGO_TERM_COLOR", "never");
+        let ran = process::run(cmd, Limits { wall: Some(Duration::from_secs(1800)), output: Some(256 << 20) });
+        let mut executables = BTreeMap::new();
+        let mut errors = Vec::new();
+        for line in ran.output.lines() {
+            let Ok(message) = serde_json::from_str::<serde_json::Value>(line) else { continue };
+            match message["reason"].as_str() {
+                Some("compiler-artifact") => {
+                    let is_test = message["target"]["kind"].as_array().is_some_and(|k| k.iter().any(|k| k == "test"));
+                    if is_test
+                        && let (Some(name), Some(exe)) =
+                            (message["target"]["name"].as_str(), message["executable"].as_str())
+                    {
+                        executables.insert(name.to_string(), PathBuf::from(exe));
+                    }
+                }
+                Some("compiler-message") if message["message"]["level"] == "error" => {
+                    if let Some(rendered) = message["message"]["rendered"].as_str() {
+                        errors.push(rendered.trim_end().to_string());
+                    }
+                }
+                _ => {}
+            }
+        }
+        if ran.success() {
+            return Ok(executables);
+        }
+        if errors.is_empty() {
+            // cargo's own error (a lock file, a manifest): its plain lines
+            errors.push(ran.output.lines().filter(|l| !l.starts_with('{')).collect::<Vec<_>>().join("\n"));
+        }
+        Err(errors.into_iter().take(3).collect::<Vec<_>>().join("\n\n"))
+    }
+
+    /// Runs one test file in the sandbox: lists its tests, runs them, scores them.
+    fn run_group(&self, step: &Step, group: &Group, exe: &Path, log: &Path, prefix: &str) -> GroupResult {
+        let started = Instant::now();
+        let target = exe.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let scratch = self.out.join(".scratch").join(format!("{prefix}step{:02}-{}", step.number, group.file));
+        let _ = std::fs::remove_dir_all(&scratch);
+        let _ = std::fs::create_dir_all(scratch.join("images"));
+        let images_dir = scratch.join("images");
+        let env: Vec<(&str, &OsStr)> = vec![
+            ("RUST_BACKTRACE", OsStr::new("0")),
+            ("TRAX_IMAGE_CHECK_DIR", images_dir.as_os_str()),
+            ("RUST_TEST_THREADS", OsStr::new("2")),
+        ];
+        let mut group_result =
+            GroupResult { group: group.clone(), tests: Vec::new(), problem: None, images: Vec::new(), seconds: 0.0 };
+
+        let listed = process::run(
+            self.sandbox.command(exe, &["--list", "--format", "terse"], &scratch, self.memory, &env),
+            self.limits,
+        );
+        let names: Vec<String> =
+            listed.output.lines().filter_map(|l| l.strip_suffix(": test")).map(str::to_string).collect();
+        if !listed.success() || names.is_empty() {
+            let why = if listed.success() { "it holds no tests".to_string() } else { listed.ending.describe() };
+            let mut r = unrun(group, &format!("the test file could not be listed: {why}"));
+            r.seconds = started.elapsed().as_secs_f64();
+            return r;
+        }
+
+        let ran =
+            process::run(self.sandbox.command(exe, &["--color", "never"], &scratch, self.memory, &env), self.limits);
+        let _ = std::fs::create_dir_all(log.parent().unwrap_or(Path::new(".")));
+        let _ = std::fs::write(log, format!("{target}: {}\n\n{}", ran.ending.describe(), ran.output));
+        let parsed = check::parse_tests(&format!("     Running tests/{}.rs ({target})\n{}", group.file, ran.output));
+        let finished_badly = !matches!(ran.ending, Ending::Exited(0) | Ending::Exited(101));
+        if finished_badly {
+            let mut problem = ran.ending.describe();
+            if ran.output.contains("has overflowed its stack") {
+                problem = format!("a stack overflow: {problem}");
+            }
+            group_result.problem = Some(problem);
+        }
+        let each = group.points / names.len() as f64;
+        for name in &names {
+            let key = format!("{}::{name}", group.file);
+            let passed = parsed.passed.contains(&key);
+            let output = if passed {
+                String::new()
+            } else if let Some((_, out)) = parsed.failed.iter().find(|(n, _)| *n == key) {
+                match check::todo_in(out, &self.tree) {
+                    Some(todo) => check::describe_todo(&todo),
+                    None => check::failure_message(out),
+                }
+            } else {
+                format!("did not finish: the test file {}", group_result.problem.as_deref().unwrap_or("ended early"))
+            };
+            group_result.tests.push(TestResult {
+                name: test_name(step.number, &group.file, name),
+                passed,
+                score: if passed { each } else { 0.0 },
+                max_score: each,
+                output,
+            });
+        }
+        group_result.images = self.keep_images(&images_dir, &format!("{prefix}step{:02}-{}", step.number, group.file));
+        let _ = std::fs::remove_dir_all(&scratch);
+        group_result.seconds = started.elapsed().as_secs_f64();
+        group_result
+    }
+
+    /// Copies the PNGs the image checks wrote under `DIR/images/NAME/`.
+    fn keep_images(&self, from: &Path, name: &str) -> Vec<PathBuf> {
+        let mut kept = Vec::new();
+        let mut stack = vec![from.to_path_buf()];
+        while let Some(dir) = stack.pop() {
+            for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+                let path = entry.path();
+                if path.is_dir() {
+                    stack.push(path);
+                } else if path.extension().is_some_and(|e| e == "png")
+                    && let Ok(rel) = path.strip_prefix(from)
+                {
+                    let to = self.out.join("images").join(name).join(rel);
+                    if to.parent().is_some_and(|p| std::fs::create_dir_all(p).is_ok())
+                        && std::fs::copy(&path, &to).is_ok()
+                    {
+                        kept.push(to);
+                    }
+                }
+            }
+        }
+        kept.sort();
+        kept
+    }
+}
+
+/// A group that did not run: one entry worth its points, scored 0, saying why.
+fn unrun(group: &Group, why: &str) -> GroupResult {
+    GroupResult {
+        group: group.clone(),
+        tests: vec![TestResult {
+            name: test_name(group.step, &group.file, "(every test)"),
+            passed: false,
+            score: 0.0,
+            max_score: group.points,
+            output: why.to_string(),
+        }],
+        problem: Some(why.lines().next().unwrap_or(why).to_string()),
+        images: Vec::new(),
+        seconds: 0.0,
+    }
+}
+
+/// `step 04: warps: cosine pdf integrates to one` from the test `cosine_pdf_integrates_to_one`
+/// of `warps.rs` (a module path's `::` kept as `: `).
+pub fn test_name(step: u32, file: &str, test: &str) -> String {
+    format!("step {step:02}: {file}: {}", test.replace("::", ": ").replace('_', " "))
+}

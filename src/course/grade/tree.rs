@@ -1,0 +1,171 @@
+//! The tree a submission is graded in: the instructor's workspace, files and all (tests, hidden
+//! grading tests, trax-sim, scenes, references, `Cargo.lock`), with some steps' `src/` taken
+//! from the submission. One folder serves every step and every submission of a grading job:
+//! each time only the files whose bytes differ are written, so cargo rebuilds only the crates
+//! that changed, and the tests of unchanged crates are not built again.
+//!
+//! The hidden grading tests of a step (`steps/NN-name/grading/NAME.rs`) become test targets by
+//! being copied beside its public tests as `tests/grading_NAME.rs`, where `mod checks;` finds
+//! the step's checks just as the public tests do.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+
+/// What the test target of a hidden grading test file is called.
+pub fn grading_target(file: &str) -> String {
+    format!("grading_{file}")
+}
+
+/// The instructor's workspace, read once.
+#[derive(Clone, Debug)]
+pub struct Instructor {
+    pub root: PathBuf,
+    /// Every file, relative to the root (`target/` and `.git/` aside).
+    pub files: BTreeMap<PathBuf, Vec<u8>>,
+}
+
+impl Instructor {
+    pub fn read(root: &Path) -> Result<Instructor> {
+        let mut files = BTreeMap::new();
+        let mut stack = vec![PathBuf::new()];
+        while let Some(rel) = stack.pop() {
+            let dir = root.join(&rel);
+            let entries = std::fs::read_dir(&dir).map_err(|e| Error::input(format!("{}: {e}", dir.display())))?;
+            for entry in entries.flatten() {
+                let name = entry.file_name();
+                let path = rel.join(&name);
+                let Ok(kind) = entry.file_type() else { continue };
+                if kind.is_dir() {
+                    if name != "target" && name != ".git" {
+                        stack.push(path);
+                    }
+                } else if kind.is_file() {
+                    let bytes = std::fs::read(entry.path())
+                        .map_err(|e| Error::input(format!("{}: {e}", entry.path().display())))?;
+                    files.insert(path, bytes);
+                }
+            }
+        }
+        Ok(Instructor { root: root.to_path_buf(), files })
+    }
+
+    /// The files of the tree with the `src/` of each step in `students` (step directory name to
+    /// its files below `src/`) replaced, and every step's grading tests copied in as tests.
+    pub fn with_sources(&self, students: &BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>>) -> BTreeMap<PathBuf, Vec<u8>> {
+        let mut files: BTreeMap<PathBuf, Vec<u8>> = BTreeMap::new();
+        for (path, bytes) in &self.files {
+            if let Some(step) = step_src(path)
+                && students.contains_key(step)
+            {
+                continue;
+            }
+            files.insert(path.clone(), bytes.clone());
+            if let Some((step, file)) = grading_file(path) {
+                let target = Path::new("steps").join(step).join("tests").join(format!("{}.rs", grading_target(file)));
+                files.insert(target, bytes.clone());
+            }
+        }
+        for (step, sources) in students {
+            for (below, bytes) in *sources {
+                files.insert(Path::new("steps").join(step).join("src").join(below), bytes.clone());
+            }
+        }
+        files
+    }
+}
+
+/// The step directory of a path under `steps/NAME/src/`.
+fn step_src(path: &Path) -> Option<&str> {
+    let mut parts = path.components();
+    (parts.next()?.as_os_str() == "steps").then_some(())?;
+    let step = parts.next()?.as_os_str().to_str()?;
+    (parts.next()?.as_os_str() == "src").then_some(step)
+}
+
+/// `(step, NAME)` of `steps/STEP/grading/NAME.rs`.
+fn grading_file(path: &Path) -> Option<(&str, &str)> {
+    let parts: Vec<&str> = path.components().map(|c| c.as_os_str().to_str()).collect::<Option<_>>()?;
+    match parts.as_slice() {
+        ["steps", step, "grading", file] => Some((step, file.strip_suffix(".rs")?)),
+        _ => None,
+    }
+}
+
+/// Makes `dir` hold exactly `files`, writing only those whose bytes differ (so their times stay
+/// as they were when nothing changed) and removing the rest. Returns the paths written.
+pub fn sync(dir: &Path, files: &BTreeMap<PathBuf, Vec<u8>>) -> Result<Vec<PathBuf>> {
+    let io = |p: &Path, e: std::io::Error| Error::failed(format!("{}: {e}", p.display()));
+    let mut written = Vec::new();
+    for (rel, bytes) in files {
+        let path = dir.join(rel);
+        if std::fs::read(&path).is_ok_and(|old| old == *bytes) {
+            continue;
+        }
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
+        }
+        std::fs::write(&path, bytes).map_err(|e| io(&path, e))?;
+        written.push(rel.clone());
+    }
+    // what is there and should not be
+    let wanted: BTreeSet<&PathBuf> = files.keys().collect();
+    let mut stack = vec![PathBuf::new()];
+    while let Some(rel) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(dir.join(&rel)) else { continue };
+        for entry in entries.flatten() {
+            let path = rel.join(entry.file_name());
+            if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                stack.push(path);
+            } else if !wanted.contains(&path) {
+                std::fs::remove_file(entry.path()).map_err(|e| io(&entry.path(), e))?;
+            }
+        }
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sources_are_replaced_and_grading_tests_copied_in() {
+        let mut instructor = Instructor { root: PathBuf::new(), files: BTreeMap::new() };
+        for (p, b) in [
+            ("Cargo.toml", "ws"),
+            ("steps/01-a/src/lib.rs", "reference 1"),
+            ("steps/01-a/src/old.rs", "reference only"),
+            ("steps/01-a/tests/t.rs", "public"),
+            ("steps/01-a/grading/edges.rs", "hidden"),
+            ("steps/02-b/src/lib.rs", "reference 2"),
+        ] {
+            instructor.files.insert(p.into(), b.as_bytes().to_vec());
+        }
+        let student: BTreeMap<PathBuf, Vec<u8>> = [(PathBuf::from("lib.rs"), b"student 1".to_vec())].into();
+        let files = instructor.with_sources(&[("01-a", &student)].into());
+        let text = |p: &str| files.get(Path::new(p)).map(|b| String::from_utf8_lossy(b).into_owned());
+        assert_eq!(text("steps/01-a/src/lib.rs").as_deref(), Some("student 1"));
+        assert_eq!(text("steps/01-a/src/old.rs"), None, "the reference's other files go with it");
+        assert_eq!(text("steps/02-b/src/lib.rs").as_deref(), Some("reference 2"));
+        assert_eq!(text("steps/01-a/tests/grading_edges.rs").as_deref(), Some("hidden"));
+        assert_eq!(text("steps/01-a/grading/edges.rs").as_deref(), Some("hidden"));
+    }
+
+    #[test]
+    fn sync_writes_only_what_changed_and_removes_the_rest() {
+        let dir = std::env::temp_dir().join(format!("trax-tree-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut files: BTreeMap<PathBuf, Vec<u8>> =
+            [("a/x.rs".into(), b"1".to_vec()), ("b.rs".into(), b"2".to_vec())].into();
+        assert_eq!(sync(&dir, &files).unwrap().len(), 2);
+        assert!(sync(&dir, &files).unwrap().is_empty(), "nothing changed, nothing written");
+        files.remove(Path::new("b.rs"));
+        files.insert("a/x.rs".into(), b"3".to_vec());
+        assert_eq!(sync(&dir, &files).unwrap(), [PathBuf::from("a/x.rs")]);
+        assert!(!dir.join("b.rs").exists());
+        assert_eq!(std::fs::read(dir.join("a/x.rs")).unwrap(), b"3");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
