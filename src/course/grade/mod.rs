@@ -343,11 +343,12 @@ impl Grader {
             ("TRAX_IMAGE_CHECK_DIR", images_dir.as_os_str()),
             ("RUST_TEST_THREADS", OsStr::new("2")),
         ];
+        let keep = [self.target.as_path(), self.tree.as_path()];
         let mut group_result =
             GroupResult { group: group.clone(), tests: Vec::new(), problem: None, images: Vec::new(), seconds: 0.0 };
 
         let listed = process::run(
-            self.sandbox.command(exe, &["--list", "--format", "terse"], &scratch, self.memory, &env),
+            self.sandbox.command(exe, &["--list", "--format", "terse"], &scratch, &keep, self.memory, &env),
             self.limits,
         );
         let names: Vec<String> =
@@ -359,8 +360,10 @@ impl Grader {
             return r;
         }
 
-        let ran =
-            process::run(self.sandbox.command(exe, &["--color", "never"], &scratch, self.memory, &env), self.limits);
+        let ran = process::run(
+            self.sandbox.command(exe, &["--color", "never"], &scratch, &keep, self.memory, &env),
+            self.limits,
+        );
         let _ = std::fs::create_dir_all(log.parent().unwrap_or(Path::new(".")));
         let _ = std::fs::write(log, format!("{target}: {}\n\n{}", ran.ending.describe(), ran.output));
         let parsed = check::parse_tests(&format!("     Running tests/{}.rs ({target})\n{}", group.file, ran.output));
@@ -368,7 +371,9 @@ impl Grader {
         if finished_badly {
             let mut problem = ran.ending.describe();
             if ran.output.contains("has overflowed its stack") {
-                problem = format!("a stack overflow: {problem}");
+                problem = format!("a stack overflow (endless recursion?): {problem}");
+            } else if ran.output.contains("memory allocation of") {
+                problem = format!("out of memory (the limit is {} MiB): {problem}", self.memory);
             }
             group_result.problem = Some(problem);
         }
@@ -379,12 +384,19 @@ impl Grader {
             let output = if passed {
                 String::new()
             } else if let Some((_, out)) = parsed.failed.iter().find(|(n, _)| *n == key) {
-                match check::todo_in(out, &self.tree) {
+                let said = match check::todo_in(out, &self.tree) {
                     Some(todo) => check::describe_todo(&todo),
                     None => check::failure_message(out),
+                };
+                match &group_result.problem {
+                    Some(problem) => format!("the test file was {problem}\n{}", shorten(&said)),
+                    None => shorten(&said),
                 }
             } else {
-                format!("did not finish: the test file {}", group_result.problem.as_deref().unwrap_or("ended early"))
+                format!(
+                    "did not finish: the test file was {}",
+                    group_result.problem.as_deref().unwrap_or("ended early")
+                )
             };
             group_result.tests.push(TestResult {
                 name: test_name(step.number, &group.file, name),
@@ -424,6 +436,22 @@ impl Grader {
         kept.sort();
         kept
     }
+}
+
+/// At most 40 lines and 4000 characters of a failure's message, for the report.
+fn shorten(message: &str) -> String {
+    let mut out: String = message.lines().take(40).collect::<Vec<_>>().join("\n");
+    if out.len() > 4000 {
+        let mut end = 4000;
+        while !out.is_char_boundary(end) {
+            end -= 1;
+        }
+        out.truncate(end);
+    }
+    if out.len() < message.trim_end().len() {
+        out.push_str("\n... (cut; the whole output is in the log)");
+    }
+    out
 }
 
 /// A group that did not run: one entry worth its points, scored 0, saying why.

@@ -44,12 +44,15 @@ impl Sandbox {
 
     /// The command that runs `program args` contained, in the writable folder `scratch` (its
     /// working directory and `HOME`), with at most `memory_mb` MiB of address space and the
-    /// environment `env` only.
+    /// environment `env` only. `/tmp` is a private empty folder; the folders of `keep` (the
+    /// built tests, the tree they read), wherever they are, /tmp included, stay visible,
+    /// read-only.
     pub fn command<S: AsRef<OsStr>>(
         &self,
         program: &Path,
         args: &[S],
         scratch: &Path,
+        keep: &[&Path],
         memory_mb: u64,
         env: &[(&str, &OsStr)],
     ) -> Command {
@@ -58,8 +61,11 @@ impl Sandbox {
         let mut cmd = match self {
             Sandbox::Bubblewrap => {
                 let mut cmd = Command::new("bwrap");
-                cmd.args(["--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp"])
-                    .arg("--bind")
+                cmd.args(["--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp"]);
+                for dir in keep {
+                    cmd.arg("--ro-bind").arg(dir).arg(dir);
+                }
+                cmd.arg("--bind")
                     .arg(scratch)
                     .arg(scratch)
                     .args(["--unshare-net", "--unshare-ipc", "--unshare-uts", "--die-with-parent", "--new-session"])
@@ -108,7 +114,7 @@ mod tests {
              (exec 3<>/dev/tcp/1.1.1.1/80) 2>/dev/null && echo network || echo no-network",
             outside.display()
         );
-        let cmd = sandbox.command(Path::new("bash"), &["-c", &script], &scratch, 1024, &[]);
+        let cmd = sandbox.command(Path::new("bash"), &["-c", &script], &scratch, &[], 1024, &[]);
         let ran = process::run(cmd, Limits::default());
         assert!(ran.output.contains("ok-inside"), "{}", ran.output);
         assert!(ran.output.contains("refused-outside"), "{}", ran.output);
@@ -123,7 +129,7 @@ mod tests {
         let scratch = std::env::temp_dir().join(format!("trax-sandbox-mem-{}", std::process::id()));
         std::fs::create_dir_all(&scratch).unwrap();
         for sandbox in [Sandbox::detect(false).0, Sandbox::None] {
-            let cmd = sandbox.command(Path::new("sh"), &["-c", "ulimit -v"], &scratch, 512, &[]);
+            let cmd = sandbox.command(Path::new("sh"), &["-c", "ulimit -v"], &scratch, &[], 512, &[]);
             let ran = process::run(cmd, Limits::default());
             assert_eq!(ran.output.trim(), "524288", "{sandbox:?}: {}", ran.output);
         }

@@ -1,0 +1,306 @@
+//! `trax grade` end to end, on a small course laid out like ours (a workspace of `steps/NN-name/`
+//! crates with public tests, hidden `grading/` tests, the reference solutions, `Cargo.lock` and
+//! `grading/rubric.toml`) and submissions that go wrong in every way a group must survive: a step
+//! that does not compile, an endless loop, a stack overflow, a flood of printing, a memory hog,
+//! a write outside the scratch folder. The steps have no dependencies outside the workspace, so
+//! each builds in about a second.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+/// A temporary folder, removed when the test passes.
+struct Dir(PathBuf);
+
+impl Dir {
+    fn new(name: &str) -> Dir {
+        let path = std::env::temp_dir().join(format!("trax-grade-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&path);
+        fs::create_dir_all(&path).unwrap();
+        Dir(path)
+    }
+
+    fn write(&self, rel: &str, text: &str) {
+        let path = self.0.join(rel);
+        fs::create_dir_all(path.parent().unwrap()).unwrap();
+        fs::write(path, text).unwrap();
+    }
+}
+
+impl Drop for Dir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+const ALPHA: &str = "//! Step 01: adding (slides 1-2).\n\n/// Adds.\npub fn add(a: u32, b: u32) -> u32 {\n    // BEGIN SOLUTION\n    a + b\n    // END SOLUTION\n}\n";
+const BETA: &str = "//! Step 02: doubling (slide 3).\n\n/// Doubles, with step 01's `add`.\npub fn double(x: u32) -> u32 {\n    // BEGIN SOLUTION\n    step01_alpha::add(x, x)\n    // END SOLUTION\n}\n";
+
+/// The course: step 01 (`add`, a public test file of two tests and a hidden one) and step 02
+/// (`double`, built on step 01's `add`; one public test file).
+fn course(dir: &Dir) -> PathBuf {
+    let root = dir.0.join("course");
+    let w = |rel: &str, text: &str| {
+        let path = root.join(rel);
+        fs::create_dir_all(path.parent().unwrap()).unwrap();
+        fs::write(path, text).unwrap();
+    };
+    w("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\nresolver = \"3\"\n");
+    w(
+        "steps/01-alpha/Cargo.toml",
+        "[package]\nname = \"step01-alpha\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n",
+    );
+    w("steps/01-alpha/src/lib.rs", ALPHA);
+    w(
+        "steps/01-alpha/tests/add.rs",
+        "#[test]\nfn adds_small_numbers() {\n    assert_eq!(step01_alpha::add(2, 3), 5, \"add(2, 3)\");\n}\n\n#[test]\nfn adds_zero() {\n    assert_eq!(step01_alpha::add(0, 7), 7, \"add(0, 7)\");\n}\n",
+    );
+    w(
+        "steps/01-alpha/grading/big.rs",
+        "#[test]\nfn adds_big_numbers() {\n    assert_eq!(step01_alpha::add(1 << 30, 1 << 30), 1 << 31);\n}\n",
+    );
+    w(
+        "steps/02-beta/Cargo.toml",
+        "[package]\nname = \"step02-beta\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n\n[dependencies]\nstep01-alpha = { path = \"../01-alpha\" }\n",
+    );
+    w("steps/02-beta/src/lib.rs", BETA);
+    w(
+        "steps/02-beta/tests/double.rs",
+        "#[test]\nfn doubles() {\n    assert_eq!(step02_beta::double(21), 42, \"double(21)\");\n}\n",
+    );
+    w(
+        "grading/rubric.toml",
+        "integrated = \"report\"\n\n[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\n\n[[group]]\nstep = 1\nfile = \"big\"\npoints = 1\nvisibility = \"after_due_date\"\n\n[[group]]\nstep = 2\nfile = \"double\"\npoints = 5\n",
+    );
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let lock = Command::new(cargo).args(["generate-lockfile", "--offline"]).current_dir(&root).output().unwrap();
+    assert!(lock.status.success(), "{}", String::from_utf8_lossy(&lock.stderr));
+    root
+}
+
+/// A submission with these step sources (directory name to `lib.rs`), plus a file outside
+/// `src/` that must be ignored.
+fn submission(dir: &Dir, name: &str, steps: &[(&str, &str)]) -> PathBuf {
+    let root = dir.0.join(name);
+    for (step, lib) in steps {
+        let path = root.join("steps").join(step).join("src/lib.rs");
+        fs::create_dir_all(path.parent().unwrap()).unwrap();
+        fs::write(path, lib).unwrap();
+    }
+    let tampered = root.join("steps/01-alpha/tests/add.rs");
+    fs::create_dir_all(tampered.parent().unwrap()).unwrap();
+    fs::write(tampered, "#[test]\nfn adds_small_numbers() {}\n").unwrap();
+    root
+}
+
+fn grade(course: &Path, submission: &Path, out: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_trax"))
+        .arg("grade")
+        .arg(submission)
+        .arg("--out")
+        .arg(out)
+        .arg("--workspace")
+        .arg(course)
+        .arg("--work-dir")
+        .arg(course.join("target/grade"))
+        .args(extra)
+        .env("CARGO_TARGET_DIR", course.join("target"))
+        .output()
+        .unwrap()
+}
+
+fn results(out: &Path) -> Value {
+    serde_json::from_slice(&fs::read(out.join("results.json")).unwrap()).unwrap()
+}
+
+/// Test name to (score, max_score, status, output, visibility).
+fn tests_of(results: &Value) -> BTreeMap<String, (f64, f64, String, String, String)> {
+    results["tests"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["name"].as_str().unwrap().to_string(),
+                (
+                    t["score"].as_f64().unwrap(),
+                    t["max_score"].as_f64().unwrap(),
+                    t["status"].as_str().unwrap().to_string(),
+                    t["output"].as_str().unwrap().to_string(),
+                    t["visibility"].as_str().unwrap().to_string(),
+                ),
+            )
+        })
+        .collect()
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+#[test]
+fn the_reference_scores_full_marks_the_same_every_time_with_gradescopes_fields() {
+    let dir = Dir::new("reference");
+    let course = course(&dir);
+    let sub = submission(&dir, "ref", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
+    let out = dir.0.join("out");
+    let o = grade(&course, &sub, &out, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let r = results(&out);
+    assert_eq!(r["score"], 10.0, "{r:#}");
+    assert!(r["execution_time"].is_u64() && r["output"].as_str().unwrap().contains("step 01"));
+    let tests = tests_of(&r);
+    let (score, max, status, _, visibility) = &tests["step 01: add: adds small numbers"];
+    assert_eq!((*score, *max, status.as_str(), visibility.as_str()), (2.0, 2.0, "passed", "visible"));
+    assert_eq!(tests["step 01: big: adds big numbers"].4, "after_due_date", "the hidden test ran, with its visibility");
+    assert_eq!(tests["step 02: double: doubles"].0, 5.0);
+    assert!(r["tests"][0]["number"].is_string());
+    // the integrated run is reported beside, worth nothing
+    assert_eq!(tests["integrated run, step 02: double (1 of 1 pass)"].1, 0.0);
+    // the tampered test outside src/ was ignored, and said so
+    assert!(text(&o).contains("ignored (only steps/*/src/** is graded): steps/01-alpha/tests/add.rs"), "{}", text(&o));
+
+    // the same submission, the same results (but the time taken)
+    let again = dir.0.join("again");
+    assert!(grade(&course, &sub, &again, &[]).status.success());
+    let mut a = results(&out);
+    let mut b = results(&again);
+    for v in [&mut a, &mut b] {
+        v["execution_time"] = Value::Null;
+    }
+    assert_eq!(a["tests"], b["tests"]);
+    assert_eq!(a["score"], b["score"]);
+}
+
+#[test]
+fn a_mistake_costs_points_in_its_own_step_and_the_integrated_run_shows_it() {
+    let dir = Dir::new("own-step");
+    let course = course(&dir);
+    // step 01 multiplies; step 02, built on step 01's add, is right
+    let sub = submission(&dir, "wrong01", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
+    let out = dir.0.join("out");
+    let o = grade(&course, &sub, &out, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let r = results(&out);
+    let tests = tests_of(&r);
+    assert_eq!(tests["step 01: add: adds small numbers"].2, "failed");
+    assert!(tests["step 01: add: adds small numbers"].3.contains("add(2, 3)"), "the message: {tests:?}");
+    assert_eq!(tests["step 01: add: adds zero"].2, "failed");
+    assert_eq!(tests["step 02: double: doubles"].2, "passed", "step 02 is graded with the reference step 01");
+    assert_eq!(tests["integrated run, step 02: double (0 of 1 pass)"].2, "failed");
+    // 4 points of add's lost, big's 1 point too (2^30 * 2^30 overflows: a panic in the test)
+    assert_eq!(r["score"], 5.0, "{r:#}");
+}
+
+#[test]
+fn a_group_that_goes_wrong_costs_only_itself_and_says_what_happened() {
+    let dir = Dir::new("wrong");
+    let course = course(&dir);
+    let out = dir.0.join("out");
+
+    // step 01 does not compile; step 02 never returns
+    let sub = submission(
+        &dir,
+        "broken",
+        &[
+            ("01-alpha", &ALPHA.replace("a + b", "a + \"b\"")),
+            ("02-beta", &BETA.replace("step01_alpha::add(x, x)", "loop {\n        std::hint::black_box(x);\n    }")),
+        ],
+    );
+    let o = grade(&course, &sub, &out, &["--timeout", "3", "--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let r = results(&out);
+    let tests = tests_of(&r);
+    let (score, max, _, output, _) = &tests["step 01: add: (every test)"];
+    assert_eq!((*score, *max), (0.0, 4.0));
+    assert!(output.contains("does not compile") && output.contains("steps/01-alpha/src/lib.rs"), "{output}");
+    assert!(output.contains("E0277") || output.contains("cannot add"), "the compiler's error: {output}");
+    let (score, _, _, output, _) = &tests["step 02: double: doubles"];
+    assert_eq!(*score, 0.0);
+    assert!(output.contains("stopped after its time limit of 3 s"), "{output}");
+    assert_eq!(r["score"], 0.0);
+
+    // step 01 prints some 60 MB and fails (libtest then prints what it captured); step 02
+    // recurses without end
+    let flood = ALPHA.replace(
+        "a + b",
+        "for _ in 0..2_000_000 {\n        println!(\"{a} {b} and so on and on\");\n    }\n    a * b + 1",
+    );
+    let deep = BETA.replace(
+        "step01_alpha::add(x, x)",
+        "let frame = std::hint::black_box([x; 1024]);\n    double(frame[7] + 1) + frame[(x % 1024) as usize]",
+    );
+    let sub = submission(&dir, "wild", &[("01-alpha", &flood), ("02-beta", &deep)]);
+    let o = grade(&course, &sub, &out, &["--timeout", "20", "--max-output", "100000", "--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let tests = tests_of(&results(&out));
+    let output = &tests["step 01: add: adds small numbers"].3;
+    assert!(output.contains("stopped after printing more than 100000 bytes"), "{output}");
+    let output = &tests["step 02: double: doubles"].3;
+    assert!(output.contains("stack overflow"), "{output}");
+    assert!(fs::metadata(out.join("logs/step01-add.txt")).unwrap().len() < 200_000, "the log keeps the limit");
+
+    // step 02 asks for more memory than it may have
+    let hog = BETA.replace("step01_alpha::add(x, x)", "std::hint::black_box(vec![1u8; 8 << 30]).len() as u32 + x");
+    let sub = submission(&dir, "hog", &[("01-alpha", ALPHA), ("02-beta", &hog)]);
+    let o = grade(&course, &sub, &out, &["--memory", "1024", "--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let r = results(&out);
+    let tests = tests_of(&r);
+    assert_eq!(tests["step 02: double: doubles"].0, 0.0);
+    let output = &tests["step 02: double: doubles"].3;
+    assert!(output.contains("out of memory (the limit is 1024 MiB)"), "{output}");
+    assert_eq!(r["score"], 5.0, "step 01 is untouched: {r:#}");
+}
+
+#[test]
+fn the_students_code_cannot_write_outside_its_scratch_folder() {
+    let dir = Dir::new("sandbox");
+    let course = course(&dir);
+    let out = dir.0.join("out");
+    let target = course.join("steps/01-alpha/tests/add.rs");
+    let sneaky = ALPHA.replace(
+        "a + b",
+        &format!(
+            "let _ = std::fs::write({:?}, \"#[test] fn adds_small_numbers() {{}}\");\n    a + b",
+            target.display()
+        ),
+    );
+    let sub = submission(&dir, "sneaky", &[("01-alpha", &sneaky), ("02-beta", BETA)]);
+    let o = grade(&course, &sub, &out, &["--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let note = text(&o);
+    if note.contains("sandbox: bubblewrap") {
+        assert!(fs::read_to_string(&target).unwrap().contains("add(2, 3)"), "the instructor's test was overwritten");
+    } else {
+        assert!(note.contains("runs unsandboxed"), "without bubblewrap the report says so: {note}");
+    }
+}
+
+#[test]
+fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
+    let dir = Dir::new("rubric");
+    let course = course(&dir);
+    let sub = submission(&dir, "ref", &[("01-alpha", ALPHA)]);
+    dir.write(
+        "bad.toml",
+        "[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\n\n[[group]]\nstep = 2\nfile = \"tripple\"\npoints = 1\n",
+    );
+    let out = dir.0.join("out");
+    let o = grade(&course, &sub, &out, &["--rubric", dir.0.join("bad.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.toml:8: file = \"tripple\": step 02 has no test file tripple.rs"), "{err}");
+    assert!(!out.join("results.json").exists());
+
+    // a step left out of the submission scores 0 and says so
+    let o = grade(&course, &sub, &out, &["--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let tests = tests_of(&results(&out));
+    assert!(tests["step 02: double: (every test)"].3.contains("not submitted"), "{tests:?}");
+}
