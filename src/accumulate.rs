@@ -600,17 +600,15 @@ impl Accumulation {
                 acc.passes, acc.pass_samples, acc.first_pass, acc.samples
             ));
         }
-        let channel = ["R", "G", "B"];
         for p in 0..acc.sum.len() {
-            for k in 0..3 {
+            for (k, channel) in ["R", "G", "B"].into_iter().enumerate() {
                 for (j, name) in ["sum", "sum of squares"].into_iter().enumerate() {
                     let o = pixels_at + PIXEL_BYTES * p + 32 * k + 16 * j;
                     let v = i128::from_le_bytes(bytes[o..o + 16].try_into().expect("16 bytes"));
                     if !is_valid_fixed(v) {
                         let (i, row) = (p as u32 % acc.width, p as u32 / acc.width);
                         return Err(format!(
-                            "damaged: the {name} of pixel (i={i}, j={row}) channel {} (byte {o}) is out of range",
-                            channel[k]
+                            "damaged: the {name} of pixel (i={i}, j={row}) channel {channel} (byte {o}) is out of range"
                         ));
                     }
                     if j == 0 { acc.sum[p][k] = v } else { acc.sum_sq[p][k] = v }
