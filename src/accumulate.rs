@@ -56,7 +56,7 @@
 //! | 4 × 4 | first pass, passes finished, samples a pixel finished, samples of the pass in progress (0 if none) |
 //! | 1 a block | 1 if that block of pixels ([`trax_sim::runner::blocks`]) holds the pass in progress |
 //! | 96 a pixel | bottom row first; R, G, B, each `i128` `Σ n·m` then `i128` `Σ n·m²` |
-//! | 8 | FNV-1a 64 checksum of every byte before it |
+//! | 8 | checksum of every byte before it ([`checksum`]) |
 //!
 //! The non-finite sums are `i128::MAX` (+inf), `i128::MIN` (-inf) and `i128::MIN + 1` (NaN); a
 //! finite sum is below 2^126 in magnitude.
@@ -266,6 +266,24 @@ pub fn pass_seed(seed: u64, k: u32) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
+}
+
+/// The file's checksum: FNV-1a 64 taken a little-endian 8-byte word at a time (the last word
+/// padded with zeros), eight times fewer steps than byte by byte on a file of tens of megabytes.
+pub fn checksum(bytes: &[u8]) -> u64 {
+    const PRIME: u64 = 0x100_0000_01B3;
+    let mut h: u64 = 0xCBF2_9CE4_8422_2325;
+    let mut words = bytes.chunks_exact(8);
+    for w in &mut words {
+        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
+    }
+    let rest = words.remainder();
+    if !rest.is_empty() {
+        let mut last = [0u8; 8];
+        last[..rest.len()].copy_from_slice(rest);
+        h = (h ^ u64::from_le_bytes(last)).wrapping_mul(PRIME);
+    }
+    h
 }
 
 fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
@@ -488,7 +506,7 @@ impl Accumulation {
                 bytes.extend_from_slice(&q[k].to_le_bytes());
             }
         }
-        let check = fnv1a(0xCBF2_9CE4_8422_2325, &bytes);
+        let check = checksum(&bytes);
         bytes.extend_from_slice(&check.to_le_bytes());
         bytes
     }
@@ -571,7 +589,7 @@ impl Accumulation {
         let pixels_at = blocks + acc.partial_blocks.len();
         let expected = pixels_at + PIXEL_BYTES * acc.sum.len() + 8;
         let check = u64::from_le_bytes(bytes[expected - 8..].try_into().expect("8 bytes"));
-        if check != fnv1a(0xCBF2_9CE4_8422_2325, &bytes[..expected - 8]) {
+        if check != checksum(&bytes[..expected - 8]) {
             return Err(format!(
                 "damaged: the checksum (bytes {}..{expected}) does not match the contents",
                 expected - 8

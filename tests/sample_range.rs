@@ -13,6 +13,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use trax_course::accumulate::checksum;
+
 /// A fresh directory for one test; removed when the test passes, kept when it fails.
 struct TestDir {
     path: PathBuf,
@@ -275,15 +277,10 @@ fn overlaps_gaps_and_missing_samples_are_named() {
     assert_error(&merge(&dir, &[&short], "m3", &[]), 1, &["short.accum", "0..5", "short pass"]);
 }
 
-/// FNV-1a 64, the checksum at the end of an accumulation file.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xCBF2_9CE4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01B3))
-}
-
 /// `bytes` with its last 8 bytes replaced by the checksum of the rest.
 fn with_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
     let n = bytes.len() - 8;
-    let sum = fnv1a(&bytes[..n]);
+    let sum = checksum(&bytes[..n]);
     bytes[n..].copy_from_slice(&sum.to_le_bytes());
     bytes
 }
