@@ -134,8 +134,9 @@ pub fn add_fixed(a: i128, b: i128) -> i128 {
         (NAN, _) | (_, NAN) | (POS_INF, NEG_INF) | (NEG_INF, POS_INF) => NAN,
         (POS_INF, _) | (_, POS_INF) => POS_INF,
         (NEG_INF, _) | (_, NEG_INF) => NEG_INF,
-        // bounded by FINITE_LIMIT as long as the samples stay below 2^32
-        _ => a + b,
+        // below FINITE_LIMIT as long as the samples stay below 2^32 (the files are held to
+        // their samples' bound when read); NaN, never a wrapped sum, should that fail
+        _ => a.checked_add(b).filter(|s| s.unsigned_abs() < FINITE_LIMIT as u128).unwrap_or(NAN),
     }
 }
 
@@ -150,8 +151,12 @@ pub fn fixed_to_f64(v: i128) -> f64 {
     }
 }
 
-fn is_valid_fixed(v: i128) -> bool {
-    matches!(v, NAN | POS_INF | NEG_INF) || v.unsigned_abs() < FINITE_LIMIT as u128
+/// Whether `v` can be a sum of `samples` samples: non-finite, or at most `samples` times the
+/// largest finite contribution (2^30 a sample for sums, 2^28 for squares, in units of 2^-64). A
+/// file's sums are held to this when it is read, so that no merge of files can leave the range.
+fn is_valid_fixed(v: i128, samples: u32, square: bool) -> bool {
+    let unit_bits = FRACTION_BITS + if square { 28 } else { 30 };
+    matches!(v, NAN | POS_INF | NEG_INF) || v.unsigned_abs() <= (samples as u128) << unit_bits
 }
 
 /// What a render's image depends on, as `key value` lines in a fixed order; two states can be
@@ -623,7 +628,7 @@ impl Accumulation {
                 for (j, name) in ["sum", "sum of squares"].into_iter().enumerate() {
                     let o = pixels_at + PIXEL_BYTES * p + 32 * k + 16 * j;
                     let v = i128::from_le_bytes(bytes[o..o + 16].try_into().expect("16 bytes"));
-                    if !is_valid_fixed(v) {
+                    if !is_valid_fixed(v, acc.samples_of(p), j == 1) {
                         let (i, row) = (p as u32 % acc.width, p as u32 / acc.width);
                         return Err(format!(
                             "damaged: the {name} of pixel (i={i}, j={row}) channel {channel} (byte {o}) is out of range"
@@ -701,6 +706,18 @@ mod tests {
         let e = Accumulation::load(&path).unwrap_err();
         assert!(e.contains("format '2'") && e.contains("another version"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_sum_beyond_what_its_samples_can_give_is_refused() {
+        let mut a = state(2, 2, 0, 4);
+        a.add_pass(&[Vec3::splat(MAX_MEAN); 4], 4);
+        // 4 samples of at most 2^30: the largest sum a file may hold
+        assert_eq!(a.sum[3][2], 4i128 << 94);
+        assert!(Accumulation::from_bytes(&a.to_bytes()).is_ok());
+        a.sum[3][2] += 1;
+        let e = Accumulation::from_bytes(&a.to_bytes()).unwrap_err();
+        assert!(e.contains("the sum of pixel (i=1, j=1) channel B") && e.contains("out of range"), "{e}");
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //! - `plan`: the kernel, the scene laid out in memory, the timing model, the output paths and
 //!   the sum to start from, all settled (and every file read) before the first pixel;
 //! - `passes`: the passes, each added to the running sum and saved; Ctrl-C and
-//!   `--max-passes`;
+//!   `--max-passes`; with `--sample-range A..B`, the passes `A / P .. B / P` alone, their sums
+//!   saved for [`crate::merge`] to combine with the other ranges;
 //! - `outputs`: the PNG, the EXR and `--json`;
 //!
 //! and `summary` is the report printed after it ([`summary()`]). Every failure is a [`crate::Error`],
