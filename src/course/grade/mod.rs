@@ -20,6 +20,7 @@
 //! Out: `DIR/results.json` in Gradescope's autograder format ([`results`]), `DIR/logs/` with
 //! every group's output, and `DIR/images/` with the pictures of the image checks that failed.
 
+pub mod report;
 pub mod results;
 pub mod rubric;
 pub mod sandbox;
@@ -156,6 +157,7 @@ impl Graded {
 pub fn run(args: &GradeArgs) -> Result<String> {
     let graded = grade(args)?;
     results::write(&graded, &args.out)?;
+    report::write(&graded, &args.out)?;
     Ok(results::summary(&graded, &args.out))
 }
 
