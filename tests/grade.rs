@@ -304,3 +304,65 @@ fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
     let tests = tests_of(&results(&out));
     assert!(tests["step 02: double: (every test)"].3.contains("not submitted"), "{tests:?}");
 }
+
+#[test]
+fn a_batch_grades_every_submission_and_a_broken_one_does_not_stop_it() {
+    let dir = Dir::new("batch");
+    let course = course(&dir);
+    let batch = dir.0.join("submissions");
+    let alice = submission(&dir, "submissions/alice", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
+    let _bob =
+        submission(&dir, "submissions/bob", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
+    fs::write(batch.join("carol.zip"), "not a zip at all").unwrap();
+    let out = dir.0.join("out");
+    let o = grade(&course, &batch, &out, &["--batch", "--jobs", "2", "--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = fs::read_to_string(out.join("grades.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "student,step 01 (of 5.00),step 02 (of 5.00),total (of 10.00),integrated,score,seconds,problems"
+    );
+    assert!(lines[1].starts_with("alice,5.00,5.00,10.00,,10.00,"), "{csv}");
+    assert!(lines[2].starts_with("bob,0.00,5.00,5.00,,5.00,"), "{csv}");
+    assert!(
+        lines[3].starts_with("carol,,,,,,") && lines[3].contains("not graded") && lines[3].contains("zip"),
+        "{csv}"
+    );
+    assert_eq!(lines.len(), 4);
+    assert_eq!(results(&out.join("alice"))["score"], 10.0);
+    assert!(out.join("bob/results.json").exists() && !out.join("carol/results.json").exists());
+    assert!(text(&o).contains("2 of 3 submissions graded"), "{}", text(&o));
+    let _ = alice;
+}
+
+/// Grading builds in the course's target directory (the registry's crates built once for both),
+/// yet never overwrites the course's own builds: the grading tree's crates have paths of their
+/// own, so their artifacts have names of their own.
+#[test]
+fn grading_leaves_the_courses_own_test_builds_alone() {
+    let dir = Dir::new("own-builds");
+    let course = course(&dir);
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let built = Command::new(&cargo)
+        .args(["test", "-p", "step01-alpha", "--no-run", "--offline", "--message-format", "json"])
+        .current_dir(&course)
+        .env("CARGO_TARGET_DIR", course.join("target"))
+        .output()
+        .unwrap();
+    assert!(built.status.success(), "{}", String::from_utf8_lossy(&built.stderr));
+    let exe: PathBuf = String::from_utf8_lossy(&built.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .find(|m| m["target"]["name"] == "add" && m["executable"].is_string())
+        .map(|m| m["executable"].as_str().unwrap().into())
+        .expect("the course's add test was built");
+    let before = fs::read(&exe).unwrap();
+    let sub = submission(&dir, "wrong", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
+    let out = dir.0.join("out");
+    assert!(grade(&course, &sub, &out, &[]).status.success());
+    assert_eq!(tests_of(&results(&out))["step 01: add: adds zero"].2, "failed", "the wrong step 01 was graded");
+    assert!(fs::read(&exe).unwrap() == before, "grading overwrote the course's own test build {}", exe.display());
+    let ran = Command::new(&exe).output().unwrap();
+    assert!(ran.status.success(), "the course's own test: {}", String::from_utf8_lossy(&ran.stdout));
+}

@@ -20,6 +20,7 @@
 //! Out: `DIR/results.json` in Gradescope's autograder format ([`results`]), `DIR/logs/` with
 //! every group's output, and `DIR/images/` with the pictures of the image checks that failed.
 
+pub mod batch;
 pub mod report;
 pub mod results;
 pub mod rubric;
@@ -74,9 +75,17 @@ pub struct GradeArgs {
     /// Leave out the integrated run (every step the student's own)
     #[arg(long)]
     pub no_integrated: bool,
-    /// Where the grading tree and its builds live [default: grade/ in the cargo target directory]
+    /// Where the grading trees live [default: grade/ in the cargo target directory, where the
+    /// builds go]
     #[arg(long, value_name = "DIR")]
     pub work_dir: Option<PathBuf>,
+    /// SUBMISSION is a folder of submissions (sub-folders or .zip files, one a student): grade
+    /// each into DIR/NAME/ and write DIR/grades.csv
+    #[arg(long)]
+    pub batch: bool,
+    /// With --batch: grade this many submissions at once
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "batch")]
+    pub jobs: usize,
 }
 
 /// How one test came out.
@@ -153,81 +162,138 @@ impl Graded {
     }
 }
 
-/// `trax grade`: grades the submission, writes `DIR`, and returns the summary to print.
+/// `trax grade`: grades the submission (or, with `--batch`, every submission of the folder),
+/// writes `DIR`, and returns the summary to print.
 pub fn run(args: &GradeArgs) -> Result<String> {
-    let graded = grade(args)?;
-    results::write(&graded, &args.out)?;
-    report::write(&graded, &args.out)?;
+    let started = Instant::now();
+    let setup = Setup::new(args)?;
+    if args.batch {
+        let rows = batch::grade_all(&setup, &args.submission, &args.out, args.jobs)?;
+        return Ok(batch::summary(&rows, &args.out, started.elapsed().as_secs_f64()));
+    }
+    let graded = setup.grade(&args.submission, &args.out, &setup.work.join("tree"), TREE_PREFIX)?;
+    results::write_all(&graded, &args.out)?;
     Ok(results::summary(&graded, &args.out))
 }
 
-/// Grades `args.submission`.
+/// Grades `args.submission` into `args.out` (without writing the results).
 pub fn grade(args: &GradeArgs) -> Result<Graded> {
-    let started = Instant::now();
-    let workspace = match &args.workspace {
-        Some(dir) => dir.clone(),
-        None => {
-            find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
-        }
-    };
-    let course = CourseTests::read(&workspace)?;
-    let rubric_path = args.rubric.clone().unwrap_or_else(|| rubric::default_path(&workspace));
-    let rubric = rubric::read(&rubric_path, &course)?;
-    let submission = Submission::read(&args.submission)?;
-    let instructor = Instructor::read(&workspace)?;
-    let steps = check::steps(&workspace)?;
-    let (sandbox, sandbox_note) = Sandbox::detect(args.unsandboxed);
+    let setup = Setup::new(args)?;
+    setup.grade(&args.submission, &args.out, &setup.work.join("tree"), TREE_PREFIX)
+}
 
-    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| workspace.join("target"), PathBuf::from);
-    let work = args.work_dir.clone().unwrap_or_else(|| target.join("grade"));
-    let grader = Grader {
-        tree: work.join("tree"),
-        target,
-        out: args.out.clone(),
-        sandbox,
-        limits: Limits {
-            wall: Some(Duration::from_secs(args.timeout.max(1))),
-            output: Some(args.max_output.max(1024)),
-        },
-        memory: args.memory.max(64),
-    };
-    std::fs::create_dir_all(&args.out).map_err(|e| Error::failed(format!("{}: {e}", args.out.display())))?;
+/// The folder of a grading tree that holds the course (`course-2`, ... for the other jobs of a
+/// batch).
+pub const TREE_PREFIX: &str = "course";
 
-    let mut per_step = Vec::new();
-    for step in &steps {
-        let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
-            submission.steps.get(&step.dir_name).map(|src| (step.dir_name.as_str(), src)).into_iter().collect();
-        let files = instructor.with_sources(&mine);
-        let submitted = !mine.is_empty();
-        per_step.push(grader.step(step, &rubric, &files, submitted, "")?);
+/// What every submission of a grading run shares: the course, its rubric, the sandbox, the
+/// limits, where the builds go.
+pub struct Setup {
+    pub workspace: PathBuf,
+    pub rubric: Rubric,
+    pub instructor: Instructor,
+    pub steps: Vec<Step>,
+    pub sandbox: Sandbox,
+    pub sandbox_note: String,
+    /// Cargo's target directory.
+    pub target: PathBuf,
+    /// Where the grading trees live.
+    pub work: PathBuf,
+    pub limits: Limits,
+    pub memory: u64,
+    pub integrated: bool,
+}
+
+impl Setup {
+    /// Reads the course and the rubric, and finds the sandbox.
+    pub fn new(args: &GradeArgs) -> Result<Setup> {
+        let workspace = match &args.workspace {
+            Some(dir) => dir.clone(),
+            None => {
+                find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
+            }
+        };
+        let course = CourseTests::read(&workspace)?;
+        let rubric_path = args.rubric.clone().unwrap_or_else(|| rubric::default_path(&workspace));
+        let rubric = rubric::read(&rubric_path, &course)?;
+        let instructor = Instructor::read(&workspace)?;
+        let steps = check::steps(&workspace)?;
+        let (sandbox, sandbox_note) = Sandbox::detect(args.unsandboxed);
+        let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| workspace.join("target"), PathBuf::from);
+        let work = args.work_dir.clone().unwrap_or_else(|| target.join("grade"));
+        Ok(Setup {
+            workspace,
+            rubric,
+            instructor,
+            steps,
+            sandbox,
+            sandbox_note,
+            target,
+            work,
+            limits: Limits {
+                wall: Some(Duration::from_secs(args.timeout.max(1))),
+                output: Some(args.max_output.max(1024)),
+            },
+            memory: args.memory.max(64),
+            integrated: !args.no_integrated,
+        })
     }
-    let integrated = if args.no_integrated {
-        None
-    } else {
-        let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
-            submission.steps.iter().map(|(dir, src)| (dir.as_str(), src)).collect();
-        let files = instructor.with_sources(&mine);
-        let mut run = Vec::new();
-        for step in &steps {
-            let submitted = mine.contains_key(step.dir_name.as_str());
-            run.push(grader.step(step, &rubric, &files, submitted, "integrated-")?);
+
+    /// Grades the submission at `path` in the grading tree `tree` (its members under the folder
+    /// `prefix`, one a grading job: see [`Instructor::tree_files`]), its logs and images into
+    /// `out`.
+    pub fn grade(&self, path: &Path, out: &Path, tree: &Path, prefix: &str) -> Result<Graded> {
+        let started = Instant::now();
+        let submission = Submission::read(path)?;
+        let grader = Grader {
+            prefix: prefix.to_string(),
+            tree: tree.to_path_buf(),
+            target: self.target.clone(),
+            out: out.to_path_buf(),
+            sandbox: self.sandbox,
+            limits: self.limits,
+            memory: self.memory,
+        };
+        std::fs::create_dir_all(out).map_err(|e| Error::failed(format!("{}: {e}", out.display())))?;
+        let (rubric, instructor, steps) = (&self.rubric, &self.instructor, &self.steps);
+        let mut per_step = Vec::new();
+        for step in steps {
+            let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
+                submission.steps.get(&step.dir_name).map(|src| (step.dir_name.as_str(), src)).into_iter().collect();
+            let files = instructor.tree_files(&mine, prefix)?;
+            let submitted = !mine.is_empty();
+            per_step.push(grader.step(step, rubric, &files, submitted, "")?);
         }
-        Some(run)
-    };
-    let _ = std::fs::remove_dir_all(args.out.join(".scratch"));
-    Ok(Graded {
-        submission: args.submission.clone(),
-        rubric,
-        per_step,
-        integrated,
-        ignored: submission.ignored,
-        sandbox: sandbox_note,
-        seconds: started.elapsed().as_secs_f64(),
-    })
+        let integrated = if self.integrated {
+            let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
+                submission.steps.iter().map(|(dir, src)| (dir.as_str(), src)).collect();
+            let files = instructor.tree_files(&mine, prefix)?;
+            let mut run = Vec::new();
+            for step in steps {
+                let submitted = mine.contains_key(step.dir_name.as_str());
+                run.push(grader.step(step, rubric, &files, submitted, "integrated-")?);
+            }
+            Some(run)
+        } else {
+            None
+        };
+        let _ = std::fs::remove_dir_all(out.join(".scratch"));
+        Ok(Graded {
+            submission: path.to_path_buf(),
+            rubric: rubric.clone(),
+            per_step,
+            integrated,
+            ignored: submission.ignored,
+            sandbox: self.sandbox_note.clone(),
+            seconds: started.elapsed().as_secs_f64(),
+        })
+    }
 }
 
 /// Builds and runs one grading job's steps.
 struct Grader {
+    /// The folder of the tree that holds the workspace.
+    prefix: String,
     /// The grading tree.
     tree: PathBuf,
     /// Cargo's target directory.
@@ -272,7 +338,7 @@ impl Grader {
         let executables = match built {
             Ok(executables) => executables,
             Err(errors) => {
-                fail_all(&mut result, format!("does not compile:\n{errors}"));
+                fail_all(&mut result, format!("does not compile:\n{}", self.clean(&errors)));
                 return Ok(result);
             }
         };
@@ -288,6 +354,16 @@ impl Grader {
         }
         result.test_seconds = started.elapsed().as_secs_f64();
         Ok(result)
+    }
+
+    /// `text` with the course's paths as the course names them: `steps/04-.../src/lib.rs`, not
+    /// the tree's `course/steps/...` or its absolute path.
+    fn clean(&self, text: &str) -> String {
+        let mut text = text.replace(&format!("{}/{}/", self.tree.display(), self.prefix), "");
+        for top in ["steps/", "trax-sim/", "testkit/", "src/", "tests/"] {
+            text = text.replace(&format!("{}/{top}", self.prefix), top);
+        }
+        text
     }
 
     /// `cargo test -p PACKAGE --no-run` in the tree: the test targets' executables by name, or
@@ -386,10 +462,10 @@ impl Grader {
             let output = if passed {
                 String::new()
             } else if let Some((_, out)) = parsed.failed.iter().find(|(n, _)| *n == key) {
-                let said = match check::todo_in(out, &self.tree) {
+                let said = self.clean(&match check::todo_in(out, &self.tree) {
                     Some(todo) => check::describe_todo(&todo),
                     None => check::failure_message(out),
-                };
+                });
                 match &group_result.problem {
                     Some(problem) => format!("the test file was {problem}\n{}", shorten(&said)),
                     None => shorten(&said),

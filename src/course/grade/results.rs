@@ -155,6 +155,12 @@ pub fn write(graded: &Graded, dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Writes everything a graded submission gives: `results.json` and `report.html`.
+pub fn write_all(graded: &Graded, dir: &Path) -> Result<()> {
+    write(graded, dir)?;
+    super::report::write(graded, dir)
+}
+
 /// What `trax grade` prints.
 pub fn summary(graded: &Graded, dir: &Path) -> String {
     let mut out = overview(graded);

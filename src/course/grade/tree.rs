@@ -51,29 +51,114 @@ impl Instructor {
         Ok(Instructor { root: root.to_path_buf(), files })
     }
 
-    /// The files of the tree with the `src/` of each step in `students` (step directory name to
-    /// its files below `src/`) replaced, and every step's grading tests copied in as tests.
-    pub fn with_sources(&self, students: &BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>>) -> BTreeMap<PathBuf, Vec<u8>> {
+    /// The files of the grading tree: the workspace under the folder `prefix` of the tree, with
+    /// the `src/` of each step in `students` (step directory name to its files below `src/`)
+    /// replaced, and every step's grading tests copied in as tests; at the tree's root, the
+    /// workspace's manifest ([`split_manifest`]) and `Cargo.lock`.
+    ///
+    /// Why a prefix: cargo names a workspace member's artifacts by its path relative to the
+    /// workspace's root, so a tree laid out as the course is would build the same file names as
+    /// the course itself in the target directory they share (and two trees of two grading jobs
+    /// the same names as each other), each build overwriting the other's. Under `prefix/` the
+    /// members have paths of their own, while the registry's crates, built once, are shared.
+    pub fn tree_files(
+        &self,
+        students: &BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>>,
+        prefix: &str,
+    ) -> Result<BTreeMap<PathBuf, Vec<u8>>> {
         let mut files: BTreeMap<PathBuf, Vec<u8>> = BTreeMap::new();
+        let under = |p: &Path| Path::new(prefix).join(p);
         for (path, bytes) in &self.files {
+            if path == Path::new("Cargo.toml") {
+                let text = String::from_utf8_lossy(bytes);
+                let (root, package) = split_manifest(&text, prefix)
+                    .map_err(|e| Error::input(format!("{}: {e}", self.root.join("Cargo.toml").display())))?;
+                files.insert(PathBuf::from("Cargo.toml"), root.into_bytes());
+                if let Some(package) = package {
+                    files.insert(under(path), package.into_bytes());
+                }
+                continue;
+            }
+            if path == Path::new("Cargo.lock") {
+                files.insert(path.clone(), bytes.clone());
+                continue;
+            }
             if let Some(step) = step_src(path)
                 && students.contains_key(step)
             {
                 continue;
             }
-            files.insert(path.clone(), bytes.clone());
+            files.insert(under(path), bytes.clone());
             if let Some((step, file)) = grading_file(path) {
                 let target = Path::new("steps").join(step).join("tests").join(format!("{}.rs", grading_target(file)));
-                files.insert(target, bytes.clone());
+                files.insert(under(&target), bytes.clone());
             }
         }
         for (step, sources) in students {
             for (below, bytes) in *sources {
-                files.insert(Path::new("steps").join(step).join("src").join(below), bytes.clone());
+                files.insert(under(&Path::new("steps").join(step).join("src").join(below)), bytes.clone());
             }
         }
-        files
+        Ok(files)
     }
+}
+
+/// The workspace's root manifest split in two for a tree that holds the workspace under
+/// `prefix/`: the root's (`[workspace]` with every member and path dependency moved under
+/// `prefix/`, and the profiles) and, if the root is a package too, the package's, to be put at
+/// `prefix/Cargo.toml`.
+pub fn split_manifest(text: &str, prefix: &str) -> std::result::Result<(String, Option<String>), String> {
+    let mut manifest: toml::Table = toml::from_str(text).map_err(|e| e.message().to_string())?;
+    let mut root = toml::Table::new();
+    for key in ["workspace", "profile", "patch", "replace"] {
+        if let Some(v) = manifest.remove(key) {
+            root.insert(key.to_string(), v);
+        }
+    }
+    let prefixed = |v: &mut toml::Value| {
+        if let toml::Value::String(s) = v {
+            *s = format!("{prefix}/{s}");
+        }
+    };
+    if let Some(toml::Value::Table(ws)) = root.get_mut("workspace") {
+        for key in ["members", "exclude", "default-members"] {
+            if let Some(toml::Value::Array(list)) = ws.get_mut(key) {
+                list.iter_mut().for_each(prefixed);
+            }
+        }
+        if !manifest.is_empty() {
+            // the root package, now at prefix/, is a member too
+            let members = ws.entry("members").or_insert_with(|| toml::Value::Array(Vec::new()));
+            if let toml::Value::Array(list) = members {
+                list.insert(0, toml::Value::String(prefix.to_string()));
+            }
+        }
+        if let Some(toml::Value::Table(deps)) = ws.get_mut("dependencies") {
+            for (_, dep) in deps.iter_mut() {
+                if let toml::Value::Table(dep) = dep
+                    && let Some(path) = dep.get_mut("path")
+                {
+                    prefixed(path);
+                }
+            }
+        }
+    }
+    if let Some(toml::Value::Table(patches)) = root.get_mut("patch") {
+        for (_, source) in patches.iter_mut() {
+            if let toml::Value::Table(source) = source {
+                for (_, dep) in source.iter_mut() {
+                    if let toml::Value::Table(dep) = dep
+                        && let Some(path) = dep.get_mut("path")
+                    {
+                        prefixed(path);
+                    }
+                }
+            }
+        }
+    }
+    let root = toml::to_string(&root).map_err(|e| e.to_string())?;
+    let package = if manifest.is_empty() { None } else { Some(toml::to_string(&manifest).map_err(|e| e.to_string())?) };
+    Ok((root, package))
 }
 
 /// The step directory of a path under `steps/NAME/src/`.
@@ -134,7 +219,7 @@ mod tests {
     fn sources_are_replaced_and_grading_tests_copied_in() {
         let mut instructor = Instructor { root: PathBuf::new(), files: BTreeMap::new() };
         for (p, b) in [
-            ("Cargo.toml", "ws"),
+            ("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\n"),
             ("steps/01-a/src/lib.rs", "reference 1"),
             ("steps/01-a/src/old.rs", "reference only"),
             ("steps/01-a/tests/t.rs", "public"),
@@ -144,13 +229,31 @@ mod tests {
             instructor.files.insert(p.into(), b.as_bytes().to_vec());
         }
         let student: BTreeMap<PathBuf, Vec<u8>> = [(PathBuf::from("lib.rs"), b"student 1".to_vec())].into();
-        let files = instructor.with_sources(&[("01-a", &student)].into());
+        let files = instructor.tree_files(&[("01-a", &student)].into(), "c").unwrap();
         let text = |p: &str| files.get(Path::new(p)).map(|b| String::from_utf8_lossy(b).into_owned());
-        assert_eq!(text("steps/01-a/src/lib.rs").as_deref(), Some("student 1"));
-        assert_eq!(text("steps/01-a/src/old.rs"), None, "the reference's other files go with it");
-        assert_eq!(text("steps/02-b/src/lib.rs").as_deref(), Some("reference 2"));
-        assert_eq!(text("steps/01-a/tests/grading_edges.rs").as_deref(), Some("hidden"));
-        assert_eq!(text("steps/01-a/grading/edges.rs").as_deref(), Some("hidden"));
+        assert_eq!(text("c/steps/01-a/src/lib.rs").as_deref(), Some("student 1"));
+        assert_eq!(text("c/steps/01-a/src/old.rs"), None, "the reference's other files go with it");
+        assert_eq!(text("c/steps/02-b/src/lib.rs").as_deref(), Some("reference 2"));
+        assert_eq!(text("c/steps/01-a/tests/grading_edges.rs").as_deref(), Some("hidden"));
+        assert_eq!(text("c/steps/01-a/grading/edges.rs").as_deref(), Some("hidden"));
+    }
+
+    #[test]
+    fn the_manifest_moves_the_members_and_the_root_package_under_the_prefix() {
+        let text = "[workspace]\nmembers = [\"trax-sim\", \"steps/*\"]\n\n[workspace.dependencies]\ntrax-sim = { path = \"trax-sim\" }\nglam = \"0.34\"\n\n[package]\nname = \"trax-course\"\n\n[dependencies]\ntrax-sim.workspace = true\n\n[profile.test]\nopt-level = 2\n";
+        let (root, package) = split_manifest(text, "c").unwrap();
+        let root: toml::Table = toml::from_str(&root).unwrap();
+        let members: Vec<&str> =
+            root["workspace"]["members"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+        assert_eq!(members, ["c", "c/trax-sim", "c/steps/*"]);
+        assert_eq!(root["workspace"]["dependencies"]["trax-sim"]["path"].as_str(), Some("c/trax-sim"));
+        assert_eq!(root["workspace"]["dependencies"]["glam"].as_str(), Some("0.34"));
+        assert_eq!(root["profile"]["test"]["opt-level"].as_integer(), Some(2));
+        let package: toml::Table = toml::from_str(&package.unwrap()).unwrap();
+        assert_eq!(package["package"]["name"].as_str(), Some("trax-course"));
+        assert!(package.get("workspace").is_none() && package.get("profile").is_none());
+        // a virtual workspace has no package to move
+        assert_eq!(split_manifest("[workspace]\nmembers = [\"steps/*\"]\n", "c").unwrap().1, None);
     }
 
     #[test]
