@@ -366,3 +366,69 @@ fn grading_leaves_the_courses_own_test_builds_alone() {
     let ran = Command::new(&exe).output().unwrap();
     assert!(ran.status.success(), "the course's own test: {}", String::from_utf8_lossy(&ran.stdout));
 }
+
+/// The Gradescope bundle: `run_autograder`, run against a folder laid out like `/autograder`
+/// (the bundle unpacked in `source/`, the student's files in `submission/`), writes
+/// `results/results.json`, the grade of the submission.
+#[test]
+fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
+    let dir = Dir::new("gradescope");
+    let course = course(&dir);
+    let zip_path = dir.0.join("autograder.zip");
+    let o = Command::new(env!("CARGO_BIN_EXE_trax"))
+        .args(["grade", "--gradescope-package"])
+        .arg(&zip_path)
+        .arg("--workspace")
+        .arg(&course)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("setup.sh, run_autograder and the course"), "{}", text(&o));
+
+    let root = dir.0.join("autograder");
+    let mut archive = zip::ZipArchive::new(fs::File::open(&zip_path).unwrap()).unwrap();
+    archive.extract(root.join("source")).unwrap();
+    for script in ["setup.sh", "run_autograder"] {
+        let mode = fs::metadata(root.join("source").join(script)).unwrap();
+        assert!(std::os::unix::fs::PermissionsExt::mode(&mode.permissions()) & 0o111 != 0, "{script} is executable");
+    }
+    let setup = fs::read_to_string(root.join("source/setup.sh")).unwrap();
+    assert!(setup.contains("bubblewrap") && setup.contains("rustup") && !setup.contains("{{"), "{setup}");
+    assert!(root.join("source/course/grading/rubric.toml").exists(), "the bundle holds the course, rubric included");
+    assert!(root.join("source/course/steps/01-alpha/grading/big.rs").exists(), "and the hidden tests");
+
+    // Gradescope unpacks the student's upload into submission/; bob's step 01 multiplies
+    let sub =
+        submission(&dir, "autograder/submission", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
+    assert!(sub.ends_with("submission"));
+    let ran = Command::new("bash")
+        .arg(root.join("source/run_autograder"))
+        .env("AUTOGRADER_ROOT", &root)
+        .env("TRAX", env!("CARGO_BIN_EXE_trax"))
+        .output()
+        .unwrap();
+    assert!(ran.status.success(), "{}", text(&ran));
+    let r: Value = serde_json::from_slice(&fs::read(root.join("results/results.json")).unwrap()).unwrap();
+    assert_eq!(r["score"], 5.0, "{r:#}");
+    assert!(
+        r["tests"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|t| t["name"] == "step 02: double: doubles" && t["status"] == "passed")
+    );
+
+    // a submission that cannot be graded still gets a results.json saying so
+    fs::remove_dir_all(&sub).unwrap();
+    fs::write(root.join("submission"), "not a folder").unwrap();
+    let ran = Command::new("bash")
+        .arg(root.join("source/run_autograder"))
+        .env("AUTOGRADER_ROOT", &root)
+        .env("TRAX", env!("CARGO_BIN_EXE_trax"))
+        .output()
+        .unwrap();
+    assert!(ran.status.success(), "{}", text(&ran));
+    let r: Value = serde_json::from_slice(&fs::read(root.join("results/results.json")).unwrap()).unwrap();
+    assert_eq!(r["score"], 0.0);
+    assert!(r["output"].as_str().unwrap().contains("could not grade"), "{r:#}");
+}

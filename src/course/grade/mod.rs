@@ -21,6 +21,7 @@
 //! every group's output, and `DIR/images/` with the pictures of the image checks that failed.
 
 pub mod batch;
+pub mod package;
 pub mod report;
 pub mod results;
 pub mod rubric;
@@ -48,10 +49,15 @@ use tree::Instructor;
 pub struct GradeArgs {
     /// The submission: a folder laid out like the release, or a .zip of one (a git checkout is
     /// a folder). Only steps/*/src/** is taken from it
-    pub submission: PathBuf,
-    /// Write results.json (Gradescope's format), logs/ and images/ here
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    #[arg(required_unless_present = "gradescope_package")]
+    pub submission: Option<PathBuf>,
+    /// Write results.json (Gradescope's format), report.html, logs/ and images/ here
+    #[arg(long, value_name = "DIR", required_unless_present = "gradescope_package")]
+    pub out: Option<PathBuf>,
+    /// Instead of grading, write Gradescope's autograder bundle (setup.sh, run_autograder and the
+    /// course) to this zip file
+    #[arg(long, value_name = "ZIP", conflicts_with_all = ["submission", "out", "batch"])]
+    pub gradescope_package: Option<PathBuf>,
     /// The rubric (TOML): points and visibility of each test file [default: grading/rubric.toml
     /// of the course]
     #[arg(long, value_name = "FILE")]
@@ -166,20 +172,40 @@ impl Graded {
 /// writes `DIR`, and returns the summary to print.
 pub fn run(args: &GradeArgs) -> Result<String> {
     let started = Instant::now();
+    if let Some(zip) = &args.gradescope_package {
+        return package::write(&workspace(args)?, zip);
+    }
+    let (submission, out) = submission_and_out(args)?;
     let setup = Setup::new(args)?;
     if args.batch {
-        let rows = batch::grade_all(&setup, &args.submission, &args.out, args.jobs)?;
-        return Ok(batch::summary(&rows, &args.out, started.elapsed().as_secs_f64()));
+        let rows = batch::grade_all(&setup, submission, out, args.jobs)?;
+        return Ok(batch::summary(&rows, out, started.elapsed().as_secs_f64()));
     }
-    let graded = setup.grade(&args.submission, &args.out, &setup.work.join("tree"), TREE_PREFIX)?;
-    results::write_all(&graded, &args.out)?;
-    Ok(results::summary(&graded, &args.out))
+    let graded = setup.grade(submission, out, &setup.work.join("tree"), TREE_PREFIX)?;
+    results::write_all(&graded, out)?;
+    Ok(results::summary(&graded, out))
 }
 
 /// Grades `args.submission` into `args.out` (without writing the results).
 pub fn grade(args: &GradeArgs) -> Result<Graded> {
+    let (submission, out) = submission_and_out(args)?;
     let setup = Setup::new(args)?;
-    setup.grade(&args.submission, &args.out, &setup.work.join("tree"), TREE_PREFIX)
+    setup.grade(submission, out, &setup.work.join("tree"), TREE_PREFIX)
+}
+
+fn submission_and_out(args: &GradeArgs) -> Result<(&Path, &Path)> {
+    match (&args.submission, &args.out) {
+        (Some(s), Some(o)) => Ok((s, o)),
+        _ => Err(Error::usage("trax grade needs a SUBMISSION and --out DIR (or --gradescope-package ZIP)")),
+    }
+}
+
+/// The course workspace: `--workspace`, or the one the current directory is in.
+fn workspace(args: &GradeArgs) -> Result<PathBuf> {
+    match &args.workspace {
+        Some(dir) => Ok(dir.clone()),
+        None => find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?),
+    }
 }
 
 /// The folder of a grading tree that holds the course (`course-2`, ... for the other jobs of a
