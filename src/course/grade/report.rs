@@ -190,7 +190,9 @@ fn summary_table(out: &mut String, graded: &Graded) {
         }
         let mut problems = problems_of(step);
         if let Some(o) = other {
-            problems.extend(problems_of(o).into_iter().map(|p| format!("integrated: {p}")));
+            // the integrated run's own problems, not those the step-by-step run had already
+            let own: Vec<String> = problems_of(o).into_iter().filter(|p| !problems.contains(p)).collect();
+            problems.extend(own.into_iter().map(|p| format!("integrated: {p}")));
         }
         let problems = if problems.is_empty() {
             "<span class=\"muted\">none</span>".to_string()
@@ -230,7 +232,11 @@ fn problems_of(step: &StepResult) -> Vec<String> {
 
 /// The sandbox line, the test files the rubric gives no points, and the ignored files.
 fn notes(out: &mut String, graded: &Graded) {
-    let _ = writeln!(out, "<p><strong>Sandbox:</strong> {}</p>", escape(graded.sandbox.trim()));
+    let note = graded.sandbox.trim();
+    let note = note.strip_prefix("sandbox: ").unwrap_or(note);
+    // "none: ..." or "none (--unsandboxed): ...": the student's code ran with the grader's rights
+    let class = if note.starts_with("none") { " class=\"problem\"" } else { "" };
+    let _ = writeln!(out, "<p><strong>Sandbox:</strong> <span{class}>{}</span></p>", escape(note));
     if !graded.rubric.unlisted.is_empty() {
         let _ = writeln!(
             out,
