@@ -1,7 +1,8 @@
 //! `trax grade` on the course itself: the reference solutions score full marks, per step and in
 //! the integrated run; submissions made from them by one edit each
 //! (`catalogue/graded/submissions.toml`) lose points in their own step and in no other if the
-//! edit is a mistake, and score full marks if it is an alternative correct solution.
+//! edit is a mistake, and score full marks if it is an alternative correct solution; the
+//! untouched student release scores nothing.
 //!
 //! Grading builds the steps in a grading tree of its own, so this is the costliest test of the
 //! command (a minute or two per submission on a 2-core machine). CI grades the reference and
@@ -112,6 +113,26 @@ fn the_reference_scores_full_marks_and_each_catalogued_edit_is_judged_in_its_own
     }
     let total: f64 = steps.values().map(|s| s.1).sum();
     assert_eq!(integrated, Some(total), "the integrated run of the reference: {printed}");
+
+    // the release, untouched: every student function todo!(), every step 0 (tests of the code
+    // a step gives are worth nothing in the rubric)
+    let release = scratch.join("release");
+    let _ = fs::remove_dir_all(&release);
+    let made = Command::new(env!("CARGO_BIN_EXE_trax"))
+        .args(["release", "--out"])
+        .arg(&release)
+        .arg("--workspace")
+        .arg(ROOT)
+        .output()
+        .unwrap();
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let (steps, _, printed) = grade(&release, &out, false);
+    for (step, (score, max)) in &steps {
+        assert!(
+            *score == 0.0 && *max > 0.0,
+            "the untouched release scores {score} of {max} in step {step:02}\n{printed}"
+        );
+    }
 
     let catalogue: Catalogue =
         toml::from_str(&fs::read_to_string(Path::new(ROOT).join("catalogue/graded/submissions.toml")).unwrap())

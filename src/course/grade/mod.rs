@@ -481,8 +481,20 @@ impl Grader {
             }
             group_result.problem = Some(problem);
         }
-        let each = group.points / names.len() as f64;
+        let unknown: Vec<&String> = group.unscored.iter().filter(|u| !names.contains(u)).collect();
+        if !unknown.is_empty() {
+            let listed: Vec<String> = unknown.iter().map(|u| format!("`{u}`")).collect();
+            group_result.problem = Some(format!(
+                "the rubric (line {}) leaves unscored {}, which {}.rs does not have",
+                group.line,
+                listed.join(", "),
+                group.file
+            ));
+        }
+        let scored = names.iter().filter(|n| !group.unscored.contains(n)).count();
+        let each = if scored == 0 { 0.0 } else { group.points / scored as f64 };
         for name in &names {
+            let each = if group.unscored.contains(name) { 0.0 } else { each };
             let key = format!("{}::{name}", group.file);
             let passed = parsed.passed.contains(&key);
             let output = if passed {

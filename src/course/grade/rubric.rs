@@ -11,6 +11,7 @@
 //! file = "warps"             # steps/04-.../tests/warps.rs, or steps/04-.../grading/warps.rs
 //! points = 6                 # shared evenly by the file's tests
 //! visibility = "visible"     # Gradescope's: visible, hidden, after_due_date, after_published
+//! unscored = ["ao_settings_follow_the_scene_size"]   # tests of given code: run, worth nothing
 //! ```
 //!
 //! Every mistake is an error naming the rubric's line: a key it does not know, a step or a test
@@ -65,6 +66,9 @@ pub struct Group {
     pub hidden_test: bool,
     pub points: f64,
     pub visibility: Visibility,
+    /// Tests of the file that are run and reported but worth nothing: they test code the step
+    /// gives, which passes before the student writes a line.
+    pub unscored: Vec<String>,
     /// The rubric's line, for messages.
     pub line: usize,
 }
@@ -103,6 +107,8 @@ struct RawGroup {
     file: Spanned<String>,
     points: Spanned<f64>,
     visibility: Option<Spanned<String>>,
+    #[serde(default)]
+    unscored: Vec<String>,
 }
 
 /// A step's test files, as the course has them: `(step, dir under steps/, public files,
@@ -234,7 +240,15 @@ pub fn parse(text: &str, path: &Path, course: &CourseTests) -> Result<Rubric> {
                 )
             })?,
         };
-        groups.push(Group { step: step.number, file, hidden_test, points, visibility, line });
+        groups.push(Group {
+            step: step.number,
+            file,
+            hidden_test,
+            points,
+            visibility,
+            unscored: g.unscored.clone(),
+            line,
+        });
     }
     let mut unlisted = Vec::new();
     for step in &course.steps {
