@@ -298,6 +298,19 @@ fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
     assert!(err.contains("bad.toml:8: file = \"tripple\": step 02 has no test file tripple.rs"), "{err}");
     assert!(!out.join("results.json").exists());
 
+    // unscored tests run and are reported, worth nothing; one the file does not have is named
+    dir.write(
+        "unscored.toml",
+        "[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\nunscored = [\"adds_zero\", \"adds_negatives\"]\n\n[[group]]\nstep = 1\nfile = \"big\"\npoints = 1\n\n[[group]]\nstep = 2\nfile = \"double\"\npoints = 5\n",
+    );
+    let o = grade(&course, &sub, &out, &["--rubric", dir.0.join("unscored.toml").to_str().unwrap(), "--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let tests = tests_of(&results(&out));
+    assert_eq!((tests["step 01: add: adds zero"].0, tests["step 01: add: adds zero"].1), (0.0, 0.0));
+    assert_eq!(tests["step 01: add: adds zero"].2, "passed");
+    assert_eq!(tests["step 01: add: adds small numbers"].1, 4.0, "the file's points go to its scored tests");
+    assert!(text(&o).contains("leaves unscored `adds_negatives`, which add.rs does not have"), "{}", text(&o));
+
     // a step left out of the submission scores 0 and says so
     let o = grade(&course, &sub, &out, &["--no-integrated"]);
     assert!(o.status.success(), "{}", text(&o));
