@@ -251,7 +251,8 @@ fn png(path: &Path, size: u32, kind: &str) {
 /// A submission graded in `dir`: step 01 loses a test to a message full of markup and its
 /// hidden test file to a timeout; step 02 fails an image check (three PNGs under `dir/images/`,
 /// and a fourth that is named but missing); step 03 does not compile. The integrated run is
-/// reported beside.
+/// reported beside; in it step 02 fails one more test and the image check with pictures of its
+/// own, and a test file overflows its stack.
 fn graded(dir: &Path) -> Graded {
     let rubric = rubric();
     let [add, big, render, render_extra, shade] =
@@ -350,7 +351,12 @@ fn graded(dir: &Path) -> Graded {
     let mut integrated = vec![step01.clone(), step02.clone(), step03.clone()];
     // in the integrated run, step 02 uses the student's step 01 and loses the rest
     integrated[1].groups[0].tests[1] = test("step 02: render: the image is not black", false, 0.0, 3.0, "all black");
-    integrated[1].groups[0].images.clear();
+    // its pictures, in the folder of the integrated run (shown folded: they must decode all the same)
+    let own = dir.join("images/integrated-step02-render/step02-cornell-render");
+    for kind in ["student", "reference", "z-map"] {
+        png(&own.join(format!("{kind}.png")), 64, kind);
+    }
+    integrated[1].groups[0].images = ["student", "reference", "z-map"].map(|k| own.join(format!("{k}.png"))).to_vec();
     integrated[1].groups[1].problem = Some("a stack overflow (endless recursion?): killed by signal 6".into());
     Graded {
         submission: PathBuf::from("submissions/ada <lovelace>.zip"),
@@ -457,7 +463,9 @@ fn the_page_holds_every_step_test_and_picture_escaped_and_nothing_from_outside()
     let reference = page.find("alt=\"The reference\"").expect("the reference");
     let z_map = page.find("alt=\"The z-map\"").expect("the z-map");
     assert!(student < reference && reference < z_map);
-    assert_eq!(page.matches("<img ").count(), 3, "the three pictures of the failed check, the missing one not");
+    assert_eq!(page.matches("<img ").count(), 6, "the failed check's three pictures in each run, the missing one not");
+    let folded = page.find("<details class=\"run\">\n<summary>Integrated run: 0 / 8</summary>").expect("step 02's");
+    assert!(page[folded..].contains("images/integrated-step02-render/step02-cornell-render/student.png"));
     assert!(page.contains("images/step02-render/step02-cornell-render/z-map.png"), "paths relative to DIR");
     assert!(page.contains("missing: images/step02-render_extra/step02-glossy/student.png"));
     let png = fs::read(dir.0.join("images/step02-render/step02-cornell-render/reference.png")).unwrap();
@@ -476,7 +484,7 @@ fn the_page_opens_offline_in_chromium_with_every_picture_and_no_injected_script(
     let shot = artefact("grade-report.png");
     let opened = open(&browser, &page, Some(&shot));
     assert_eq!(faults(&opened), Vec::<String>::new(), "report.html in Chromium");
-    assert_eq!(body_attribute(&opened.dom, "data-images-decoded").as_deref(), Some("3/3"));
+    assert_eq!(body_attribute(&opened.dom, "data-images-decoded").as_deref(), Some("6/6"));
     // the messages are in the page, as text
     assert!(opened.dom.contains("&lt;script&gt;alert(1)&lt;/script&gt;"), "{}", opened.dom);
 
@@ -505,7 +513,7 @@ fn the_browser_check_finds_a_broken_picture_a_console_error_and_an_injected_scri
     fs::write(dir.0.join("broken.html"), page).unwrap();
     let faults = faults(&open(&browser, &dir.0.join("broken.html"), None));
     let said = faults.join("\n");
-    assert!(said.contains("only 2/3 pictures decoded"), "{said}");
+    assert!(said.contains("only 5/6 pictures decoded"), "{said}");
     assert!(said.contains("no_such_function is not defined"), "{said}");
     assert!(said.contains("data-injected=\"yes\"") && said.contains("2 <script> elements"), "{said}");
 }
