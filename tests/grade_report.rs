@@ -576,7 +576,7 @@ fn trax_grade_writes_report_html_beside_results_json() {
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let page = fs::read_to_string(out.join("report.html")).expect("trax grade writes report.html");
-    assert!(page.contains("<strong>2 / 4</strong>"), "the grade, as results.json has it");
+    assert!(page.contains("<strong>2 / 4</strong>"), "the grade, as results.json has it:\n{}", text(&o));
     let failed = page.find("<td>step 01: add: adds small numbers</td>").expect("the failed test");
     let row = &page[page[..failed].rfind("<tr>").unwrap()..failed + page[failed..].find("</tr>").unwrap()];
     assert!(row.contains("FAIL") && row.contains("0 / 2"), "{row}");
