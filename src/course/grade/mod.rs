@@ -17,8 +17,10 @@
 //! - The tests are seeded, so the same submission gets the same score every time and at any
 //!   thread count.
 //!
-//! Out: `DIR/results.json` in Gradescope's autograder format ([`results`]), `DIR/logs/` with
-//! every group's output, and `DIR/images/` with the pictures of the image checks that failed.
+//! Out: `DIR/results.json` in Gradescope's autograder format ([`results`]), `DIR/report.html`
+//! for people ([`report`]), `DIR/logs/` with every group's output, and `DIR/images/` with the
+//! pictures of the image checks that failed. `--batch` grades a folder of submissions
+//! ([`batch`]); `--gradescope-package` writes Gradescope's autograder bundle ([`package`]).
 
 pub mod batch;
 pub mod package;

@@ -179,6 +179,12 @@ pub fn summary(graded: &Graded, dir: &Path) -> String {
                 .unwrap_or_default()
         );
     }
-    let _ = writeln!(out, "graded in {:.1} s; wrote {}", graded.seconds, dir.join("results.json").display());
+    let _ = writeln!(
+        out,
+        "graded in {:.1} s; wrote {} and {}",
+        graded.seconds,
+        dir.join("results.json").display(),
+        dir.join("report.html").display()
+    );
     out
 }
