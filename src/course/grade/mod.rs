@@ -273,6 +273,7 @@ impl Setup {
     pub fn grade(&self, path: &Path, out: &Path, tree: &Path, prefix: &str) -> Result<Graded> {
         let started = Instant::now();
         let submission = Submission::read(path)?;
+        let _lock = tree::TreeLock::take(tree)?;
         let grader = Grader {
             prefix: prefix.to_string(),
             tree: tree.to_path_buf(),

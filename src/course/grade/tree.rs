@@ -178,6 +178,55 @@ fn grading_file(path: &Path) -> Option<(&str, &str)> {
     }
 }
 
+/// A grading tree taken by one grading: held while it lives, as the file `TREE.lock` beside the
+/// tree holding the process's id, so that a second `trax grade` on the same `--work-dir` is
+/// refused instead of rewriting the tree under the first one's builds. A lock whose process is
+/// gone (killed, say) is taken over.
+#[derive(Debug)]
+pub struct TreeLock {
+    path: PathBuf,
+}
+
+impl TreeLock {
+    pub fn take(tree: &Path) -> Result<TreeLock> {
+        let name = tree.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "tree".into());
+        let path = tree.with_file_name(format!("{name}.lock"));
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| Error::failed(format!("{}: {e}", parent.display())))?;
+        }
+        for _ in 0..2 {
+            match std::fs::File::create_new(&path) {
+                Ok(mut file) => {
+                    use std::io::Write;
+                    let _ = write!(file, "{}", std::process::id());
+                    return Ok(TreeLock { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).ok().and_then(|t| t.trim().parse::<u32>().ok());
+                    let alive = holder.is_some_and(|pid| Path::new("/proc").join(pid.to_string()).exists());
+                    if alive || !Path::new("/proc/self").exists() {
+                        return Err(Error::failed(format!(
+                            "{} is in use by another trax grade (process {}): wait for it, or give another --work-dir",
+                            tree.display(),
+                            holder.map_or("?".into(), |p| p.to_string())
+                        )));
+                    }
+                    // its process is gone: the lock is stale
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(e) => return Err(Error::failed(format!("{}: {e}", path.display()))),
+            }
+        }
+        Err(Error::failed(format!("{}: cannot take the grading tree's lock", path.display())))
+    }
+}
+
+impl Drop for TreeLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// Makes `dir` hold exactly `files`, writing only those whose bytes differ (so their times stay
 /// as they were when nothing changed) and removing the rest. Returns the paths written.
 pub fn sync(dir: &Path, files: &BTreeMap<PathBuf, Vec<u8>>) -> Result<Vec<PathBuf>> {
@@ -254,6 +303,24 @@ mod tests {
         assert!(package.get("workspace").is_none() && package.get("profile").is_none());
         // a virtual workspace has no package to move
         assert_eq!(split_manifest("[workspace]\nmembers = [\"steps/*\"]\n", "c").unwrap().1, None);
+    }
+
+    #[test]
+    fn a_tree_is_taken_by_one_grading_at_a_time_and_a_stale_lock_taken_over() {
+        let dir = std::env::temp_dir().join(format!("trax-tree-lock-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let tree = dir.join("tree");
+        let first = TreeLock::take(&tree).unwrap();
+        let e = TreeLock::take(&tree).unwrap_err().message;
+        assert!(e.contains("in use by another trax grade") && e.contains(&std::process::id().to_string()), "{e}");
+        drop(first);
+        let again = TreeLock::take(&tree).unwrap();
+        drop(again);
+        // a lock left by a process that is gone (no process has id 0 under /proc)
+        std::fs::write(dir.join("tree.lock"), "0").unwrap();
+        drop(TreeLock::take(&tree).unwrap());
+        assert!(!dir.join("tree.lock").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
