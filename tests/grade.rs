@@ -414,12 +414,15 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     let sub =
         submission(&dir, "autograder/submission", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
     assert!(sub.ends_with("submission"));
-    let ran = Command::new("bash")
-        .arg(root.join("source/run_autograder"))
-        .env("AUTOGRADER_ROOT", &root)
-        .env("TRAX", env!("CARGO_BIN_EXE_trax"))
-        .output()
-        .unwrap();
+    let run_autograder = || {
+        Command::new("bash")
+            .arg(root.join("source/run_autograder"))
+            .env("AUTOGRADER_ROOT", &root)
+            .env("TRAX", env!("CARGO_BIN_EXE_trax"))
+            .output()
+            .unwrap()
+    };
+    let ran = run_autograder();
     assert!(ran.status.success(), "{}", text(&ran));
     let r: Value = serde_json::from_slice(&fs::read(root.join("results/results.json")).unwrap()).unwrap();
     assert_eq!(r["score"], 5.0, "{r:#}");
@@ -434,12 +437,7 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     // a submission that cannot be graded still gets a results.json saying so
     fs::remove_dir_all(&sub).unwrap();
     fs::write(root.join("submission"), "not a folder").unwrap();
-    let ran = Command::new("bash")
-        .arg(root.join("source/run_autograder"))
-        .env("AUTOGRADER_ROOT", &root)
-        .env("TRAX", env!("CARGO_BIN_EXE_trax"))
-        .output()
-        .unwrap();
+    let ran = run_autograder();
     assert!(ran.status.success(), "{}", text(&ran));
     let r: Value = serde_json::from_slice(&fs::read(root.join("results/results.json")).unwrap()).unwrap();
     assert_eq!(r["score"], 0.0);

@@ -21,8 +21,8 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 
 use super::process::{self, Ending, Limits};
-use super::release::{find_workspace, package_name};
-use super::todo::{Site, TODO_PREFIX, step_of_file};
+use super::release::{given_or_current, package_name, step_of};
+use super::todo::{Site, TODO_PREFIX};
 use crate::error::{Error, Result};
 
 /// `trax check`'s flags.
@@ -184,12 +184,7 @@ pub struct Report {
 /// end), then watches if asked. Returns whether every step checked is done (the exit status is
 /// 0 only then).
 pub fn run(args: &CheckArgs) -> Result<bool> {
-    let workspace = match &args.workspace {
-        Some(dir) => dir.clone(),
-        None => {
-            find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
-        }
-    };
+    let workspace = given_or_current(args.workspace.as_deref())?;
     let all = steps(&workspace)?;
     if all.is_empty() {
         return Err(Error::input(format!("{}: no steps (steps/NN-name/ with a Cargo.toml)", workspace.display())));
@@ -249,7 +244,7 @@ pub fn row(r: &StepReport) -> String {
         Status::Done => writeln!(out, "{tests}").unwrap(),
         Status::NotStarted => {
             let todo = r.todo.as_ref().map_or_else(|| "a function is still todo!()".to_string(), describe_todo);
-            let todo = match r.todo.as_ref().and_then(|t| step_of_file(Path::new(&t.file))).filter(|&n| n != r.step) {
+            let todo = match r.todo.as_ref().and_then(|t| step_of(Path::new(&t.file))).filter(|&n| n != r.step) {
                 Some(n) => format!("needs step {n:02} first: {todo}"),
                 None => todo,
             };
@@ -385,7 +380,7 @@ impl Runner {
         report.images.sort_by(|a, b| (rank(a), a).cmp(&(rank(b), b)));
         report.images.dedup();
         // the step's own functions first, in source order, then those of the steps it builds on
-        let own = |t: &Todo| step_of_file(Path::new(&t.file)) == Some(step.number);
+        let own = |t: &Todo| step_of(Path::new(&t.file)) == Some(step.number);
         todos.sort_by(|a, b| (!own(a), &a.file, a.line).cmp(&(!own(b), &b.file, b.line)));
         report.todo = todos.into_iter().next();
         report.failure = failures.into_iter().next();

@@ -171,16 +171,20 @@ impl Plan {
 
 /// `trax release`: plans the release, writes it, and returns the summary to print.
 pub fn run(args: &ReleaseArgs) -> Result<String> {
-    let workspace = match &args.workspace {
-        Some(dir) => dir.clone(),
-        None => {
-            find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
-        }
-    };
+    let workspace = given_or_current(args.workspace.as_deref())?;
     let plan = plan(&workspace, args.through)?;
     let target_dir = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from);
     write(&plan, &args.out, &WriteOptions { force: args.force, check: args.check, target_dir })?;
     Ok(summary(&plan, &args.out))
+}
+
+/// The course workspace a command works on: `given` (its `--workspace`), or the one the
+/// current directory is in.
+pub fn given_or_current(given: Option<&Path>) -> Result<PathBuf> {
+    match given {
+        Some(dir) => Ok(dir.to_path_buf()),
+        None => find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?),
+    }
 }
 
 /// The course workspace `dir` is in: the nearest directory, `dir` or above, with a `Cargo.toml`

@@ -88,13 +88,6 @@ pub fn describe_panic(message: &str, location: Option<&str>, workspace: &Path) -
     }
 }
 
-/// The step of a file under `steps/NN-name/` (a path relative to the workspace).
-pub fn step_of_file(file: &Path) -> Option<u32> {
-    let rest = file.strip_prefix("steps").ok()?;
-    let dir = rest.components().next()?.as_os_str().to_string_lossy().into_owned();
-    dir.split_once('-')?.0.parse().ok()
-}
-
 /// The workspace this `trax` was built from (the student's release, or the instructor's tree),
 /// where the sources a panic names are.
 pub fn build_workspace() -> &'static Path {
@@ -150,8 +143,9 @@ impl Onb {
 
     #[test]
     fn a_file_under_steps_belongs_to_its_step() {
-        assert_eq!(step_of_file(Path::new("steps/04-hemisphere-sampling/src/lib.rs")), Some(4));
-        assert_eq!(step_of_file(Path::new("trax-sim/src/lib.rs")), None);
-        assert_eq!(step_of_file(Path::new("steps/notes/x.rs")), None);
+        use crate::course::release::step_of;
+        assert_eq!(step_of(Path::new("steps/04-hemisphere-sampling/src/lib.rs")), Some(4));
+        assert_eq!(step_of(Path::new("trax-sim/src/lib.rs")), None);
+        assert_eq!(step_of(Path::new("steps/notes/x.rs")), None);
     }
 }

@@ -17,7 +17,8 @@ use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_tim
 use super::Ending;
 use super::plan::Plan;
 use crate::accumulate;
-use crate::course::todo::{Site, TODO_PREFIX, build_workspace, describe_panic, step_of_file};
+use crate::course::release::step_of;
+use crate::course::todo::{Site, TODO_PREFIX, build_workspace, describe_panic};
 use crate::error::{Error, Result};
 use crate::kernels::Entry;
 
@@ -178,7 +179,7 @@ fn kernel_panic(entry: &Entry, pixel: (u32, u32), caught: &Caught) -> Error {
             .location
             .as_deref()
             .and_then(|l| Site::locate(l, build_workspace()))
-            .and_then(|site| step_of_file(&site.file))
+            .and_then(|site| step_of(&site.file))
             .filter(|&n| Some(n) != entry.number);
         match earlier {
             Some(n) => Error::failed(format!("{} needs step {n:02} first: {what}; nothing written", entry.label())),

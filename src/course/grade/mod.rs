@@ -39,7 +39,7 @@ use std::time::{Duration, Instant};
 
 use crate::course::check::{self, Step};
 use crate::course::process::{self, Ending, Limits};
-use crate::course::release::find_workspace;
+use crate::course::release::given_or_current;
 use crate::error::{Error, Result};
 use rubric::{CourseTests, Group, Rubric};
 use sandbox::Sandbox;
@@ -204,10 +204,7 @@ fn submission_and_out(args: &GradeArgs) -> Result<(&Path, &Path)> {
 
 /// The course workspace: `--workspace`, or the one the current directory is in.
 fn workspace(args: &GradeArgs) -> Result<PathBuf> {
-    match &args.workspace {
-        Some(dir) => Ok(dir.clone()),
-        None => find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?),
-    }
+    given_or_current(args.workspace.as_deref())
 }
 
 /// The folder of a grading tree that holds the course (`course-2`, ... for the other jobs of a
@@ -235,12 +232,7 @@ pub struct Setup {
 impl Setup {
     /// Reads the course and the rubric, and finds the sandbox.
     pub fn new(args: &GradeArgs) -> Result<Setup> {
-        let workspace = match &args.workspace {
-            Some(dir) => dir.clone(),
-            None => {
-                find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?)?
-            }
-        };
+        let workspace = workspace(args)?;
         let course = CourseTests::read(&workspace)?;
         let rubric_path = args.rubric.clone().unwrap_or_else(|| rubric::default_path(&workspace));
         let rubric = rubric::read(&rubric_path, &course)?;
