@@ -418,7 +418,8 @@ impl Accumulation {
             self.partial_samples = 0;
             self.partial_blocks.iter_mut().for_each(|d| *d = false);
         } else {
-            self.partial_samples = samples;
+            // a pass stopped before any of its blocks finished leaves no pass in progress
+            self.partial_samples = if self.has_partial() { samples } else { 0 };
         }
     }
 
@@ -744,6 +745,18 @@ mod tests {
         assert_eq!((b.passes, b.samples, b.partial_samples), (2, 8, 0));
         assert!(!b.has_partial());
         assert!(b.mean().iter().all(|&c| c == Vec3::splat(2.0)));
+    }
+
+    /// Ctrl-C may land after a pass has started and before any of its blocks finished: the
+    /// state then has no pass in progress, and its file reads back.
+    #[test]
+    fn a_pass_stopped_before_any_block_finished_leaves_no_pass_in_progress() {
+        let mut a = state(10, 20, 1, 4);
+        a.add_pass(&[Vec3::ONE; 200], 4);
+        a.add_blocks(&[Vec3::splat(3.0); 200], 4, &[false; 4]);
+        assert_eq!((a.passes, a.samples, a.partial_samples), (1, 4, 0));
+        assert!(!a.has_partial());
+        assert_eq!(Accumulation::from_bytes(&a.to_bytes()), Ok(a));
     }
 
     #[test]
