@@ -81,6 +81,7 @@ use trax_sim::prelude::*;
 /// `AMBIENT * kd` whatever its surroundings. Step 04 replaces it with ambient occlusion.
 pub const AMBIENT: f32 = 0.1;
 
+// ANCHOR: pixel_centre
 /// Image-plane point of the centre of pixel `(i, j)` (row `i` from the bottom, column `j` from
 /// the left) of a `width x height` image: the midpoint of the pixel's footprint
 /// `[2j/W - 1, 2(j+1)/W - 1) x [2i/H - 1, 2(i+1)/H - 1)` (slide 5). Each coordinate lies in
@@ -93,7 +94,9 @@ pub fn pixel_centre(i: u32, j: u32, width: u32, height: u32) -> (f32, f32) {
     (x, y)
     // END SOLUTION
 }
+// ANCHOR_END: pixel_centre
 
+// ANCHOR: pixel_offset
 /// Offset `(dx, dy)` from a pixel's centre to a uniform random point of the pixel, made from two
 /// independent numbers `u1`, `u2` uniform on `[0, 1)`: the offset must be uniform on
 /// `[-inv_width, inv_width) x [-inv_height, inv_height)` (the pixel reaches `1/W` either side of
@@ -105,7 +108,9 @@ pub fn pixel_offset(u1: f32, u2: f32, inv_width: f32, inv_height: f32) -> (f32, 
     ((u1 - 0.5) * 2.0 * inv_width, (u2 - 0.5) * 2.0 * inv_height)
     // END SOLUTION
 }
+// ANCHOR_END: pixel_offset
 
+// ANCHOR: jittered_offset
 /// Offset from a pixel's centre of jittered sample `index` of `k * k` (slide 3, extra credit).
 /// Cut the pixel's footprint, `[-inv_width, inv_width) x [-inv_height, inv_height)` around its
 /// centre, into `k x k` equal strata. Each index in `0..k * k` must get a stratum of its own (any
@@ -120,6 +125,7 @@ pub fn jittered_offset(index: u32, k: u32, u1: f32, u2: f32, inv_width: f32, inv
     pixel_offset((sx + u1) / k, (sy + u2) / k, inv_width, inv_height)
     // END SOLUTION
 }
+// ANCHOR_END: jittered_offset
 
 /// Keeps an image-plane coordinate inside its pixel's half-open interval
 /// `[2c/n - 1, 2(c+1)/n - 1)` (pixel `c` of `n`). A centre plus an offset is inside the pixel in
@@ -181,6 +187,7 @@ pub struct PixelSampling {
 pub const PIXEL_SAMPLING: PixelSampling = PixelSampling { pixel_centre, pixel_offset, jittered_offset };
 
 impl PixelSampling {
+    // ANCHOR: random_point
     /// Image-plane point of the uniform random sample of pixel `px` that the uniform numbers
     /// `u = (u1, u2)` give: the centre plus [`pixel_offset`], kept inside the pixel.
     pub fn random_point(&self, px: Pixel, res: &Resolution, u: (f32, f32)) -> (f32, f32) {
@@ -188,6 +195,7 @@ impl PixelSampling {
         let (dx, dy) = (self.pixel_offset)(u.0, u.1, res.inv_width, res.inv_height);
         (keep_in_pixel(x + dx, px.j, res.width), keep_in_pixel(y + dy, px.i, res.height))
     }
+    // ANCHOR_END: random_point
 
     /// Image-plane point of jittered sample `index` of `k * k` of pixel `px`, placed in its
     /// stratum by the uniform numbers `u`: the centre plus [`jittered_offset`], kept inside the

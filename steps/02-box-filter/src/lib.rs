@@ -71,6 +71,7 @@ use trax_sim::layout::{Settings, header};
 use trax_sim::prelude::*;
 use trax_sim::runner::Kernel;
 
+// ANCHOR: box_filter
 /// The box filter (slides 10-11): the mean of `ctx.num_samples()` uniform random samples of
 /// pixel `px` (step 01's [`random_sample`]), each the colour `shade` gives the camera ray
 /// through it.
@@ -86,6 +87,7 @@ pub fn box_filter(ctx: &mut ThreadContext, px: Pixel, mut shade: impl FnMut(&mut
     result / n as f32
     // END SOLUTION
 }
+// ANCHOR_END: box_filter
 
 /// The box filter over jittered samples (extra credit): `k = ⌊√num_samples⌋`, and the mean of
 /// the `k²` samples of step 01's [`step01_pixel_sampling::jittered_sample`], one in each of the
@@ -190,6 +192,7 @@ impl Filter {
         }
     }
 
+    // ANCHOR: filter_weight
     /// The filter's weight for a sample `(dx, dy)` pixels from a pixel's centre (slide 9): the
     /// functions in [`Filter`]'s variants. Zero at and beyond the radius, except for the box,
     /// whose square is half-open: weight 1 at `dx = -1/2`, 0 at `dx = +1/2` (and the same in y).
@@ -214,6 +217,7 @@ impl Filter {
         }
         // END SOLUTION
     }
+    // ANCHOR_END: filter_weight
 }
 
 /// `∫_{-r}^{r} (exp(-x²/2σ²) - exp(-r²/2σ²)) dx`, in closed form with the error function.
@@ -294,6 +298,7 @@ impl SplatFilter {
         }
     }
 
+    // ANCHOR: splat_gather
     /// Pass 1: pixel `px` gathers every stored sample its filter footprint covers.
     fn gather(&self, ctx: &mut ThreadContext, px: Pixel) {
         let heap = ctx.loadi(0, header::END_MEMORY) + 2;
@@ -319,6 +324,7 @@ impl SplatFilter {
         let color = if weights > 0.0 { sum / weights } else { Vec3::ZERO };
         ctx.image().set(px.i, px.j, color);
     }
+    // ANCHOR_END: splat_gather
 }
 
 impl Kernel for SplatFilter {

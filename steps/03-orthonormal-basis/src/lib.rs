@@ -82,6 +82,7 @@ pub struct Onb {
 }
 
 impl Onb {
+    // ANCHOR: from_normal
     /// A frame around the unit normal `n`: `z = n`, `x` and `y` unit tangents perpendicular to
     /// each other, `x × y = z`, accurate (orthonormal to float precision, never NaN) for every
     /// unit normal, the coordinate axes of either sign included.
@@ -96,7 +97,9 @@ impl Onb {
         Onb { x, y: n.cross(x), z: n }
         // END SOLUTION
     }
+    // ANCHOR_END: from_normal
 
+    // ANCHOR: from_normal_duff
     /// The frame of Duff, Burgess, Christensen, Hery, Kensler, Liani and Villemin, "Building an
     /// Orthonormal Basis, Revisited" (JCGT 6(1), 2017): no branch on the axis. The sign of
     /// `n.z` comes from `copysign`, which gives ±1 for ±0.0 too (a sign function that returns 0
@@ -112,7 +115,9 @@ impl Onb {
             z: n,
         }
     }
+    // ANCHOR_END: from_normal_duff
 
+    // ANCHOR: to_world_and_to_local
     /// A vector given in this frame's coordinates, in world coordinates:
     /// `x·v.x + y·v.y + z·v.z`. A direction sampled around +z becomes one around the normal.
     pub fn to_world(&self, v: Vec3) -> Vec3 {
@@ -128,8 +133,10 @@ impl Onb {
         Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
         // END SOLUTION
     }
+    // ANCHOR_END: to_world_and_to_local
 }
 
+// ANCHOR: smallest_axis
 /// The coordinate axis, one of `(1, 0, 0)`, `(0, 1, 0)`, `(0, 0, 1)`, along which `n` has its
 /// smallest component **in size**: slide 21's choice with the slide's comparison of signed
 /// components replaced by one of `|n.x|`, `|n.y|`, `|n.z|`. When two or three sizes tie for the
@@ -150,6 +157,7 @@ pub fn smallest_axis(n: Vec3) -> Vec3 {
     }
     // END SOLUTION
 }
+// ANCHOR_END: smallest_axis
 
 /// The visualisation for slides 19-23: at the first hit through the pixel centre, the tangent
 /// `x` of [`Onb::from_normal`] around the geometric normal (turned to face the ray), as the

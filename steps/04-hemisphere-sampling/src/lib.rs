@@ -95,6 +95,7 @@ use trax_sim::prelude::*;
 
 // ---- Option 1: uniform directions from the hemicube ------------------------------------------
 
+// ANCHOR: sample_hemicube_rejection
 /// A uniformly distributed unit direction on the hemisphere around +z (option 1 of slide 24).
 ///
 /// Draws points in the half cube `[-1, 1] x [-1, 1] x [0, 1]` until one lies inside the unit
@@ -112,7 +113,9 @@ pub fn sample_hemicube_rejection(rng: &mut impl Uniform) -> Vec3 {
     }
     // END SOLUTION
 }
+// ANCHOR_END: sample_hemicube_rejection
 
+// ANCHOR: uniform_hemisphere_pdf
 /// The density of [`sample_hemicube_rejection`] at the unit direction `local`, per steradian:
 /// `1 / (2π)` on the hemisphere `z >= 0`, 0 below it.
 pub fn uniform_hemisphere_pdf(local: Vec3) -> f32 {
@@ -120,9 +123,11 @@ pub fn uniform_hemisphere_pdf(local: Vec3) -> f32 {
     if local.z >= 0.0 { 0.5 * FRAC_1_PI } else { 0.0 }
     // END SOLUTION
 }
+// ANCHOR_END: uniform_hemisphere_pdf
 
 // ---- Option 2: cosine-weighted directions from the disc --------------------------------------
 
+// ANCHOR: sample_disc_rejection
 /// A uniform point `(u, v)` of the open unit disc, by rejection from the square `[-1, 1]²`
 /// (slide 25): draw until `u² + v² < 1`. Accepts π/4 of the tries.
 pub fn sample_disc_rejection(rng: &mut impl Uniform) -> (f32, f32) {
@@ -136,7 +141,9 @@ pub fn sample_disc_rejection(rng: &mut impl Uniform) -> (f32, f32) {
     }
     // END SOLUTION
 }
+// ANCHOR_END: sample_disc_rejection
 
+// ANCHOR: project_to_hemisphere
 /// The point of the upper unit hemisphere straight above the disc point `(u, v)`:
 /// `(u, v, √(1 - u² - v²))` (slide 26). The radicand is clamped at 0, so a point on or, by
 /// rounding, just outside the circle lands on the horizon instead of giving NaN.
@@ -145,7 +152,9 @@ pub fn project_to_hemisphere(u: f32, v: f32) -> Vec3 {
     Vec3::new(u, v, (1.0 - u * u - v * v).max(0.0).sqrt())
     // END SOLUTION
 }
+// ANCHOR_END: project_to_hemisphere
 
+// ANCHOR: sample_cosine_hemisphere
 /// A cosine-weighted unit direction on the hemisphere around +z (option 2 of slide 24): a
 /// uniform disc point projected up. Pdf: [`cosine_hemisphere_pdf`].
 pub fn sample_cosine_hemisphere(rng: &mut impl Uniform) -> Vec3 {
@@ -154,7 +163,9 @@ pub fn sample_cosine_hemisphere(rng: &mut impl Uniform) -> Vec3 {
     project_to_hemisphere(u, v)
     // END SOLUTION
 }
+// ANCHOR_END: sample_cosine_hemisphere
 
+// ANCHOR: cosine_hemisphere_pdf
 /// The density of [`sample_cosine_hemisphere`] at the unit direction `local`, per steradian:
 /// `cos θ / π = local.z / π` on the hemisphere `z >= 0`, 0 below it.
 pub fn cosine_hemisphere_pdf(local: Vec3) -> f32 {
@@ -162,6 +173,7 @@ pub fn cosine_hemisphere_pdf(local: Vec3) -> f32 {
     if local.z >= 0.0 { local.z * FRAC_1_PI } else { 0.0 }
     // END SOLUTION
 }
+// ANCHOR_END: cosine_hemisphere_pdf
 
 // ---- Choosing a sampler, and leaving the local frame -----------------------------------------
 
@@ -288,6 +300,7 @@ pub fn ambient_visibility(
     let origin = p + n * ao.offset;
     let epsilon = ctx.epsilon();
     let mut sum = 0.0;
+    // ANCHOR: ambient_visibility_loop
     for _ in 0..ao.rays {
         let local = sampler.sample(ctx);
         let pdf = sampler.pdf(local);
@@ -302,6 +315,7 @@ pub fn ambient_visibility(
         }
     }
     sum / ao.rays as f32
+    // ANCHOR_END: ambient_visibility_loop
     // END SOLUTION
 }
 

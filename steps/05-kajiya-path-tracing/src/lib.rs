@@ -215,8 +215,10 @@ pub const SHADOW_EPSILON: f32 = 1e-4;
 /// check the distribution of the points, not the formula.
 pub fn sample_triangle(u1: f32, u2: f32) -> (f32, f32) {
     // BEGIN SOLUTION
+    // ANCHOR: sample_triangle_body
     let s = u1.sqrt();
     (u2 * s, (1.0 - u2) * s)
+    // ANCHOR_END: sample_triangle_body
     // END SOLUTION
 }
 
@@ -233,6 +235,7 @@ pub fn triangle_pdf(p0: Vec3, p1: Vec3, p2: Vec3) -> f32 {
     // END SOLUTION
 }
 
+// ANCHOR: emitted
 /// The radiance an emitter with emitted radiance `ke` and geometric normal `normal` sends back
 /// along a ray travelling in direction `dir`: `ke` if the ray meets its front (the side the
 /// normal points to, `normal · dir < 0`), black if it meets its back.
@@ -241,6 +244,7 @@ pub fn emitted(ke: Vec3, normal: Vec3, dir: Vec3) -> Vec3 {
     if normal.dot(dir) < 0.0 { ke } else { Vec3::ZERO }
     // END SOLUTION
 }
+// ANCHOR_END: emitted
 
 // ---- Choosing a light -------------------------------------------------------------------------
 
@@ -255,6 +259,7 @@ pub enum LightChoice {
     Area { probability: f32 },
 }
 
+// ANCHOR: choose_light
 /// Chooses between the point light and the area lights with the uniform number `u` in [0, 1):
 /// probability 1/2 each (point light for `u < 1/2`) when the scene has both, probability 1 for
 /// the only kind it has. (Any split in (0, 1) gives an unbiased estimate, as long as the
@@ -271,7 +276,9 @@ pub fn choose_light(has_point: bool, has_area: bool, u: f32) -> LightChoice {
     }
     // END SOLUTION
 }
+// ANCHOR_END: choose_light
 
+// ANCHOR: pick_emitter
 /// The index `k` of the entry of the emitter list at `list` (`count > 0` entries of 2 words:
 /// triangle address, running sum of the areas up to and including `k`) that the uniform number
 /// `u` in [0, 1) falls in: the first `k` whose running sum exceeds `u` times the total area,
@@ -293,6 +300,7 @@ pub fn pick_emitter(ctx: &mut ThreadContext, list: i32, count: i32, u: f32) -> i
     lo
     // END SOLUTION
 }
+// ANCHOR_END: pick_emitter
 
 /// One sample of the light the emissive triangles send to the point `p` with unit normal `n`
 /// (facing the side the light should come from), before the surface's `kd / π`:
@@ -317,6 +325,7 @@ pub fn area_light_estimate(ctx: &mut ThreadContext, p: Vec3, n: Vec3) -> Vec3 {
     let (p0, p1, p2) = (ctx.load_vec3(tri, 0), ctx.load_vec3(tri, 3), ctx.load_vec3(tri, 6));
     let material = ctx.loadi(tri, 10) as u32;
     let ke = ctx.material_emission(material);
+    // ANCHOR: area_light_geometry
     let (u1, u2) = (ctx.trax_rand(), ctx.trax_rand());
     let (b1, b2) = sample_triangle(u1, u2);
     let y = p0 + b1 * (p1 - p0) + b2 * (p2 - p0);
@@ -336,9 +345,11 @@ pub fn area_light_estimate(ctx: &mut ThreadContext, p: Vec3, n: Vec3) -> Vec3 {
     }
     // the density of y is 1 / total per unit area
     ke * (cos_surface * cos_light / d2 * total)
+    // ANCHOR_END: area_light_geometry
     // END SOLUTION
 }
 
+// ANCHOR: direct_light_one
 /// An estimate of the direct light the hit `hit` of `ray` reflects back along the ray, from one
 /// light chosen at random ([`choose_light`]): step 01's `direct_light` for the point light, or
 /// `kd / π` times [`area_light_estimate`] for the area lights, divided by the probability of the
@@ -361,6 +372,7 @@ pub fn direct_light_one(ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
     }
     // END SOLUTION
 }
+// ANCHOR_END: direct_light_one
 
 // ---- Ending paths ------------------------------------------------------------------------------
 
@@ -402,6 +414,7 @@ pub enum Termination {
     Roulette,
 }
 
+// ANCHOR: termination
 /// The termination rules for a path that has traced `segments` segments and has the attenuation
 /// `attenuation` (after the reflection at its last vertex), about to trace one more: absorbed if
 /// the attenuation is black; stopped if its largest channel is below the minimum attenuation; if
@@ -426,9 +439,11 @@ pub fn termination(settings: &KajiyaSettings, attenuation: Vec3, segments: u32, 
     }
     // END SOLUTION
 }
+// ANCHOR_END: termination
 
 // ---- The path ---------------------------------------------------------------------------------
 
+// ANCHOR: radiance
 /// The radiance a camera ray `ray` brings back, estimated along random paths: the background if
 /// it hits nothing; else the emission of its hit ([`emitted`], one-sided), the direct light there
 /// ([`direct_light_one`], if `--ray-depth` is 2 or more), and the average of
@@ -448,14 +463,17 @@ pub fn radiance(ctx: &mut ThreadContext, ray: &Ray, settings: &KajiyaSettings) -
         return result;
     }
     result += direct_light_one(ctx, ray, &hit);
+    // ANCHOR: radiance_gi_rays
     let paths = settings.gi_rays.max(1);
     let mut indirect = Vec3::ZERO;
     for _ in 0..paths {
         indirect += continue_path(ctx, ray, &hit, kd, 1, max_depth, settings);
     }
     result + indirect / paths as f32
+    // ANCHOR_END: radiance_gi_rays
     // END SOLUTION
 }
+// ANCHOR_END: radiance
 
 /// The light gathered by one path continued from the hit `hit` of `ray`, the path's segment
 /// number `segments`, with the attenuation `attenuation` (the product of the `kd`s up to and
@@ -478,6 +496,7 @@ pub fn continue_path(
     let (mut ray, mut hit, mut attenuation, mut segments) = (*ray, *hit, attenuation, segments);
     let mut result = Vec3::ZERO;
     let epsilon = ctx.epsilon();
+    // ANCHOR: continue_path_loop
     // the bounce is segment `segments + 1`, its direct light segment `segments + 2`
     while segments + 2 <= max_depth {
         match termination(settings, attenuation, segments, ctx) {
@@ -501,6 +520,7 @@ pub fn continue_path(
         // the cosine pdf cancels cos θ / π: the reflection weighs kd
         attenuation *= kd;
     }
+    // ANCHOR_END: continue_path_loop
     result
     // END SOLUTION
 }

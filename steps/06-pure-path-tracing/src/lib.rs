@@ -115,6 +115,7 @@ use trax_sim::stats::KERNEL_COUNTERS;
 
 // ---- Directions --------------------------------------------------------------------------------
 
+// ANCHOR: reflect
 /// The direction `wi` in which a perfect mirror with unit normal `n` sends the path that
 /// arrived from `wo` (a unit direction pointing away from the surface, back along the path:
 /// `wo = -ray.dir`, as in pbrt). The law of reflection: `wi` lies in the plane of `wo` and `n`,
@@ -125,6 +126,7 @@ pub fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
     -wo + 2.0 * wo.dot(n) * n
     // END SOLUTION
 }
+// ANCHOR_END: reflect
 
 /// The direction `wt` in which the path that arrived from `wo` (a unit direction pointing away
 /// from the surface, `wo · n > 0`) crosses a smooth boundary with unit normal `n`, where
@@ -143,6 +145,7 @@ pub fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
 /// air), all the light is reflected (total internal reflection).
 pub fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
     // BEGIN SOLUTION
+    // ANCHOR: refract_body
     let cos_i = wo.dot(n);
     let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
     if sin2_t > 1.0 {
@@ -150,6 +153,7 @@ pub fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
     }
     let cos_t = (1.0 - sin2_t).sqrt();
     Some(-eta * wo + (eta * cos_i - cos_t) * n)
+    // ANCHOR_END: refract_body
     // END SOLUTION
 }
 
@@ -169,6 +173,7 @@ pub fn refract(wo: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 /// lesson asks for these equations themselves, not Schlick's approximation of them.
 pub fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
     // BEGIN SOLUTION
+    // ANCHOR: fresnel_body
     let cos_i = cos_i.clamp(0.0, 1.0);
     let sin_t = eta_i / eta_t * (1.0 - cos_i * cos_i).max(0.0).sqrt();
     if sin_t >= 1.0 {
@@ -178,6 +183,7 @@ pub fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> f32 {
     let rs = (eta_i * cos_i - eta_t * cos_t) / (eta_i * cos_i + eta_t * cos_t);
     let rp = (eta_t * cos_i - eta_i * cos_t) / (eta_t * cos_i + eta_i * cos_t);
     0.5 * (rs * rs + rp * rp)
+    // ANCHOR_END: fresnel_body
     // END SOLUTION
 }
 
@@ -198,6 +204,7 @@ impl Surface {
     /// The index of refraction a transparent material without a usable `Ni` gets.
     pub const DEFAULT_IOR: f32 = 1.5;
 
+    // ANCHOR: surface_of
     /// The surface a material describes: `illum` 3 or 5 a mirror, 4, 6 or 7 a dielectric,
     /// anything else Lambertian.
     pub fn of(material: &Material) -> Surface {
@@ -210,6 +217,7 @@ impl Surface {
             _ => Surface::Lambertian { kd: material.kd },
         }
     }
+    // ANCHOR_END: surface_of
 }
 
 /// One bounce: the direction the path goes on in, the weight `f · cos θ / pdf` its attenuation
@@ -240,6 +248,7 @@ pub struct Bounce {
 /// for a dielectric, none for a mirror.
 pub fn scatter(surface: Surface, wo: Vec3, normal: Vec3, rng: &mut impl Uniform) -> Bounce {
     // BEGIN SOLUTION
+    // ANCHOR: scatter_match
     let n = if normal.dot(wo) < 0.0 { -normal } else { normal };
     match surface {
         Surface::Lambertian { kd } => {
@@ -258,6 +267,7 @@ pub fn scatter(surface: Surface, wo: Vec3, normal: Vec3, rng: &mut impl Uniform)
             }
         }
     }
+    // ANCHOR_END: scatter_match
     // END SOLUTION
 }
 
@@ -342,6 +352,7 @@ pub fn radiance(ctx: &mut ThreadContext, ray: &Ray, settings: &KajiyaSettings) -
     let mut result = Vec3::ZERO;
     let mut segments = 0;
     let mut reached = false;
+    // ANCHOR: radiance_loop
     loop {
         segments += 1;
         let Some(hit) = ctx.bvh().intersect(&ray) else {
@@ -376,6 +387,7 @@ pub fn radiance(ctx: &mut ThreadContext, ray: &Ray, settings: &KajiyaSettings) -
         let origin = offset_point(ctx, &ray, hit.t, side);
         ray = Ray::new(origin, bounce.wi, RayKind::Secondary);
     }
+    // ANCHOR_END: radiance_loop
     ctx.count(PathCounters::SEGMENTS, segments as u64);
     ctx.count(PathCounters::REACHED_EMITTER, reached as u64);
     result
