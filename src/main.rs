@@ -53,7 +53,18 @@ enum Command {
     /// write results.json in Gradescope's format
     #[command(after_help = EXIT_STATUS_HELP)]
     Grade(Box<course::grade::GradeArgs>),
+    /// Make the lecture's figures (slides/figures.toml) as PNGs for slides/src/figures: every
+    /// render seeded, every number printed on a figure measured by the run that draws it
+    #[command(after_help = FIGURES_HELP)]
+    Figures(course::figures::FiguresArgs),
 }
+
+const FIGURES_HELP: &str = "The same manifest, workspace and flags give the same bytes on every run, at any \
+thread count. Errors on a figure are measured against the steps' reference images. Then `mdbook serve \
+slides` shows the lecture with them.
+
+Exit status: 0 every figure written, 1 a figure could not be made (the manifest's file and line named), \
+2 a bad command line.";
 
 const CHECK_HELP: &str = "Each step's tests run in a process of their own (cargo test -p STEP --locked), built \
 first, then given --timeout seconds. A failing image check names the blocks that differ and the \
@@ -113,6 +124,7 @@ fn run(command: Command) -> Result<()> {
         }
         Command::Release(args) => print!("{}", course::release::run(&args)?),
         Command::Grade(args) => print!("{}", course::grade::run(&args)?),
+        Command::Figures(args) => print!("{}", course::figures::run(&args)?),
         Command::Check(args) => {
             if !course::check::run(&args)? {
                 std::process::exit(trax_course::error::EXIT_FAILURE as i32);
