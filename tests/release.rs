@@ -143,7 +143,14 @@ fn workspace(step01: &str) -> TempDir {
         .write("tests/snapshots.rs", "#[test]\nfn snapshot() {}\n")
         .write("tests/snapshots/kernel.snap", "bytes of a solution's render\n")
         .write(".ci/run", "cargo test\n")
-        .write("slides/deck.md", "# slides\n")
+        .write("slides/book.toml", "[book]\ntitle = \"The lecture\"\n")
+        .write("slides/src/SUMMARY.md", "# Summary\n\n- [Pixels](pixels.md)\n")
+        .write(
+            "slides/src/pixels.md",
+            "# Pixels\n\n```rust\n{{#include ../../steps/01-one/src/lib.rs:twice}}\n```\n\n![](figures/cornell.png)\n",
+        )
+        .write("slides/figures.toml", "[[figure]]\nname = \"cornell\"\ncaption = \"The Cornell box\"\n")
+        .write("slides/src/figures/cornell.png", "\u{89}PNG")
         .write("target/debug/junk", "built\n");
     ws
 }
@@ -742,6 +749,258 @@ fn trivial_lines_are_those_with_at_most_one_word_besides_keywords() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// mdBook's anchors: the slides' `// ANCHOR: name` lines leave the release.
+
+/// A step whose sources carry the slides' anchors everywhere they may be: around a whole
+/// function, inside a solution block (right after `BEGIN`, around its code), between `END` and
+/// the closing brace, in given code, indented by tabs, without a blank after `//`.
+const ANCHORED: &str = "\
+//! Step 01: anchored (slide 1).
+
+// ANCHOR: whole_twice
+/// Twice `x`.
+pub fn twice(x: u32) -> u32 {
+    // ANCHOR: twice_body
+    // BEGIN SOLUTION
+    // ANCHOR: inside
+    x.wrapping_mul(2)
+    // ANCHOR_END: inside
+    // END SOLUTION
+    // ANCHOR_END: twice_body
+}
+// ANCHOR_END: whole_twice
+
+/// Given: three times `x`.
+pub fn thrice(x: u32) -> u32 {
+      // ANCHOR: given
+    x.wrapping_mul(3)
+\t// ANCHOR_END:given
+}
+
+pub fn square(x: u32) -> u32 {
+    // BEGIN SOLUTION: square it
+    // ANCHOR: square
+    x.wrapping_mul(x)
+    // END SOLUTION
+    //ANCHOR_END: square
+}
+";
+
+/// What the student gets of [`ANCHORED`]: the blocks replaced, and not one anchor line.
+const ANCHORED_RELEASED: &str = "\
+//! Step 01: anchored (slide 1).
+
+/// Twice `x`.
+pub fn twice(x: u32) -> u32 {
+    let _ = &x; // unused until you write the body
+    todo!(\"step 01: write the body of `twice`\")
+}
+
+/// Given: three times `x`.
+pub fn thrice(x: u32) -> u32 {
+    x.wrapping_mul(3)
+}
+
+pub fn square(x: u32) -> u32 {
+    let _ = &x; // unused until you write the body
+    todo!(\"step 01: square it\")
+}
+";
+
+/// The lines of a release's text files that look like anchors: a comment that starts with
+/// `ANCHOR`, or, in a step, any line that says `ANCHOR` (the steps' sources speak of anchors
+/// only for the slides; the course's tooling, `src/course/release.rs`, may).
+fn anchor_lines(plan: &Plan) -> Vec<String> {
+    let mut found = Vec::new();
+    for (path, file) in &plan.files {
+        let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
+        for (n, line) in text.lines().enumerate() {
+            let comment = line.trim_start().strip_prefix("//").map(|c| c.trim_start_matches(['/', '!', ' ', '\t']));
+            if comment.is_some_and(|c| c.starts_with("ANCHOR")) || path.starts_with("steps") && line.contains("ANCHOR")
+            {
+                found.push(format!("{}:{}: {line}", path.display(), n + 1));
+            }
+        }
+    }
+    found
+}
+
+/// The line (1-based) of `text` that holds `needle`, the first.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap_or_else(|| panic!("no `{needle}` in\n{text}")) + 1
+}
+
+#[test]
+fn anchor_lines_are_removed_and_the_markers_read_as_without_them() {
+    let ws = workspace(ANCHORED);
+    ws.write(
+        "steps/01-one/tests/public.rs",
+        "// ANCHOR: public\n#[test]\nfn public() {\n    assert_eq!(2 + 2, 4);\n}\n// ANCHOR_END: public\n",
+    );
+    let plan = plan(ws.path(), None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(anchor_lines(&plan), Vec::<String>::new(), "anchors in the release");
+    // the whole line goes, indentation and line ending with it; nothing else changes
+    assert_eq!(released(&plan, LIB), ANCHORED_RELEASED);
+    assert_eq!(
+        released(&plan, "steps/01-one/tests/public.rs"),
+        "#[test]\nfn public() {\n    assert_eq!(2 + 2, 4);\n}\n"
+    );
+    // the blocks are what they were: whole bodies, the marker's text, nothing of the anchors
+    let blocks: Vec<(&str, bool)> =
+        plan.removed.iter().map(|s| (s.block.function.as_str(), s.block.whole_body)).collect();
+    assert_eq!(blocks, [("twice", true), ("square", true)]);
+    // the README's lines are the release's, which has lost the anchor lines above them
+    let readme = released(&plan, "README.md");
+    for (function, text) in [("twice", "write the body of `twice`"), ("square", "square it")] {
+        let line = line_of(ANCHORED_RELEASED, &format!("todo!(\"step 01: {text}"));
+        assert!(readme.contains(&format!("- `{function}` ({LIB}:{line}): ")), "`{function}` at {line}?\n{readme}");
+    }
+
+    // handed out (--through 1): the solutions stay, without their anchors
+    let plan = release::plan(ws.path(), Some(1)).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(anchor_lines(&plan), Vec::<String>::new(), "anchors in the --through 1 release");
+    let lib = released(&plan, LIB);
+    assert!(lib.contains("    // BEGIN SOLUTION\n    x.wrapping_mul(2)\n    // END SOLUTION\n}\n"), "{lib}");
+    assert!(lib.contains("    // BEGIN SOLUTION: square it\n    x.wrapping_mul(x)\n    // END SOLUTION\n}\n"), "{lib}");
+}
+
+#[test]
+fn a_release_without_its_anchors_builds() {
+    let target = TempDir::new("anchored-target");
+    let options =
+        WriteOptions { check: true, target_dir: Some(target.path().to_path_buf()), ..WriteOptions::default() };
+    let ws = buildable(ANCHORED);
+    for through in [None, Some(1)] {
+        let place = TempDir::new("anchored");
+        let out = place.path().join("release");
+        write(&plan(ws.path(), through).unwrap(), &out, &options)
+            .unwrap_or_else(|e| panic!("--through {through:?}: {e}"));
+        let lib = fs::read_to_string(out.join(LIB)).unwrap();
+        assert!(!lib.contains("ANCHOR"), "--through {through:?}:\n{lib}");
+    }
+}
+
+#[test]
+fn a_leak_past_anchor_lines_is_named_at_its_line_in_the_workspace() {
+    // a line of square's solution in given code, below anchors and a replaced block
+    let given = "\npub fn given_square(x: u32) -> u32 {\n    // ANCHOR: copy\n    x.wrapping_mul(x)\n    // ANCHOR_END: copy\n}\n";
+    let source = format!("{ANCHORED}{given}");
+    let ws = workspace(&source);
+    // and a line of twice's in a test file, below anchors (line 7 in the workspace, 5 released)
+    ws.write(
+        "steps/01-one/tests/public.rs",
+        "// ANCHOR: t\n// ANCHOR: u\n#[test]\nfn public() {\n    let x = 3u32;\n    let _ = {\n        x.wrapping_mul(2)\n    };\n}\n",
+    );
+    let e = plan(ws.path(), None).unwrap_err().message;
+    let at: Vec<usize> =
+        source.lines().enumerate().filter(|(_, l)| l.trim() == "x.wrapping_mul(x)").map(|(k, _)| k + 1).collect();
+    let (solution, leak) = (at[0], at[1]);
+    assert!(
+        e.contains(&format!(
+            "{LIB}:{leak}: a line of the solution of `square` ({LIB}:{solution}): `x.wrapping_mul(x)`"
+        )),
+        "{e}"
+    );
+    let twice = line_of(ANCHORED, "x.wrapping_mul(2)");
+    assert!(
+        e.contains(&format!(
+            "steps/01-one/tests/public.rs:7: a line of the solution of `twice` ({LIB}:{twice}): `x.wrapping_mul(2)`"
+        )),
+        "{e}"
+    );
+    assert!(e.ends_with("nothing was written (2 problems)"), "{e}");
+}
+
+#[test]
+fn a_kept_block_shrunk_by_its_anchors_covers_its_own_lines_only() {
+    // step 01 handed out, its block holding four anchor lines; right after it, given code with
+    // a line of step 02's solution (line 11 in the workspace, 7 in the release, which is inside
+    // the block's lines in the workspace): still a leak
+    let ws = three_steps();
+    let block = "pub fn one() -> u32 {\n    // BEGIN SOLUTION\n    // ANCHOR: one\n    // ANCHOR: one_more\n    1\n    // ANCHOR_END: one_more\n    // ANCHOR_END: one\n    // END SOLUTION\n}\n";
+    ws.write(LIB, &format!("{block}pub fn two_again() -> u32 {{\n    200 + 2\n}}\n"));
+    let e = plan(ws.path(), Some(1)).unwrap_err().message;
+    assert!(
+        e.contains(&format!("{LIB}:11: a line of the solution of `two` (steps/02-two/src/lib.rs:5): `200 + 2`")),
+        "{e}"
+    );
+    assert!(e.ends_with("nothing was written (1 problem)"), "{e}");
+    // the kept block's own lines are no leak, even one that a later step's solution shares
+    ws.write(LIB, &block.replace("    1\n", "    200 + 2\n"));
+    let plan = plan(ws.path(), Some(1)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(released(&plan, LIB).contains("    // BEGIN SOLUTION\n    200 + 2\n    // END SOLUTION\n"));
+}
+
+#[test]
+fn an_anchor_quoted_in_a_doc_is_not_a_line_of_the_solution_it_was_in() {
+    // an anchor inside a block, and the same anchor quoted in a released document: the anchor
+    // is the slides', not the solution's
+    let ws = workspace(
+        &ANCHORED
+            .replace("// ANCHOR: inside", "// ANCHOR: the_loop_of_twice")
+            .replace("// ANCHOR_END: inside", "// ANCHOR_END: the_loop_of_twice"),
+    );
+    ws.write(
+        "ARCHITECTURE.md",
+        "# Architecture\n\nThe slides cut `twice` at `// ANCHOR: the_loop_of_twice` and `// ANCHOR_END: the_loop_of_twice`.\n",
+    );
+    let plan = plan(ws.path(), None).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        released(&plan, "ARCHITECTURE.md").contains("`// ANCHOR: the_loop_of_twice`"),
+        "a mention is no anchor line"
+    );
+}
+
+#[test]
+fn an_anchor_the_release_could_not_remove_is_an_error_at_its_line() {
+    let ws =
+        workspace("pub fn f() -> u32 {\n    let x = 1; // ANCHOR: x\n    x\n}\n/// ANCHOR_END: x\npub fn g() {}\n");
+    ws.write("steps/01-one/tests/public.rs", "#[test]\nfn public() {\n    /* ANCHOR: t */\n}\n");
+    let e = plan(ws.path(), None).unwrap_err().message;
+    for (place, line) in [
+        (format!("{LIB}:2"), "let x = 1; // ANCHOR: x"),
+        (format!("{LIB}:5"), "/// ANCHOR_END: x"),
+        ("steps/01-one/tests/public.rs:3".to_string(), "/* ANCHOR: t */"),
+    ] {
+        assert!(
+            e.contains(&format!("{place}: an mdBook anchor must be a line comment alone on its line, `// ANCHOR: name` or `// ANCHOR_END: name` (the release removes those lines): `{line}`")),
+            "{place}: {e}"
+        );
+    }
+    assert!(e.ends_with("nothing was written (3 problems)"), "{e}");
+    // outside the steps, a mention of the syntax is only text
+    let ws = workspace("pub fn f() {}\n");
+    ws.write("trax-sim/src/lib.rs", "//! The slides cut a step's source at `// ANCHOR: name` lines.\n");
+    plan(ws.path(), None).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn anchor_lines_are_mdbooks_anchor_comments_alone_on_their_line() {
+    for line in [
+        "// ANCHOR: name",
+        "    // ANCHOR_END: name",
+        "\t// ANCHOR: with-dash_and_underscore2 \r\n",
+        "//ANCHOR:tight",
+        "// ANCHOR:   spaced",
+    ] {
+        assert!(release::is_anchor_line(line), "{line:?}");
+    }
+    for line in [
+        "let x = 1; // ANCHOR: x",
+        "/// ANCHOR: doc",
+        "//! ANCHOR: doc",
+        "/* ANCHOR: block */",
+        "// ANCHOR:",
+        "// ANCHOR: two words",
+        "// anchor: lower",
+        "// see ANCHOR: x",
+        "# ANCHOR: toml",
+    ] {
+        assert!(!release::is_anchor_line(line), "{line:?}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Writing: whole or not at all, and never over something that is not a release.
 
 #[test]
@@ -922,6 +1181,19 @@ fn this_workspace_releases_without_its_solutions_catalogue_or_snapshots() {
         }
     }
     assert_eq!(todos, blocks.len(), "one todo! a block");
+    // the slides' anchors are gone, and each todo!'s line, which the student README names, is
+    // the line of a todo! in the release
+    assert_eq!(anchor_lines(&plan), Vec::<String>::new(), "anchors in the release");
+    for r in &plan.removed {
+        let line = r.todo_line.expect("a removed block's todo! line");
+        let text = released(&plan, &r.file.to_string_lossy()).lines().nth(line - 1).unwrap_or_default();
+        assert!(
+            text.contains(&format!("todo!(\"step {:02}: ", r.step)) || text.contains("panic!(\"not yet implemented"),
+            "{}:{line} is `{text}`, not the todo! of `{}`",
+            r.file.display(),
+            r.block.function
+        );
+    }
     let manifest = released(&plan, "Cargo.toml");
     assert!(!manifest.contains("catalogue"), "{manifest}");
     assert!(!released(&plan, "Cargo.lock").contains("name = \"trax-catalogue\""));

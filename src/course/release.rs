@@ -35,7 +35,12 @@
 //! - a snapshot (`*.snap`) under `steps/` is an error: it would hold a solution's output byte for
 //!   byte (trax-sim's own snapshots hold the simulator's report, not a solution, and go in);
 //! - a `path = "..."` in a released `Cargo.toml` that points at something left out is an error
-//!   naming the manifest's line, since the release would not build.
+//!   naming the manifest's line, since the release would not build;
+//! - mdBook's anchor lines (`// ANCHOR: name`, `// ANCHOR_END: name`, alone on their lines;
+//!   [`is_anchor_line`]), with which the slides include parts of a step's source, are removed
+//!   from every file, the whole line; anything else in a step that mdBook would read as an
+//!   anchor (one after code on its line, in a doc comment) is an error, since it could not be
+//!   removed without what shares its line.
 //!
 //! Last, no line of a removed solution may be in any released file, trivial lines aside
 //! ([`is_trivial`]: `}`, `} else {`, `return Vec3::ZERO;`) and the few [`SHARED_LINES`] that are
@@ -155,6 +160,10 @@ pub struct Plan {
     pub left_out: Vec<String>,
     /// Workspace members the release does not hold (their packages pruned from the lock).
     pub dropped_members: Vec<String>,
+    /// For each file whose lines are not the workspace's (a block replaced, an allow line added,
+    /// an anchor line removed), each released line's line in the workspace (1-based), or 0 for a
+    /// line the release wrote. See [`Plan::origin`].
+    pub origins: BTreeMap<PathBuf, Vec<usize>>,
 }
 
 impl Plan {
@@ -166,6 +175,15 @@ impl Plan {
     /// A file's text, if the release holds it.
     pub fn text(&self, path: impl AsRef<Path>) -> Option<&str> {
         self.files.get(path.as_ref()).and_then(|f| std::str::from_utf8(&f.contents).ok())
+    }
+
+    /// The workspace's line (1-based) that line `line` of the released file `path` comes from;
+    /// `None` for a line the release wrote (a `todo!`, an allow above an import).
+    pub fn origin(&self, path: &Path, line: usize) -> Option<usize> {
+        match self.origins.get(path) {
+            Some(origin) => origin.get(line.wrapping_sub(1)).copied().filter(|&l| l > 0),
+            None => Some(line),
+        }
     }
 }
 
@@ -242,9 +260,19 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         None => 0,
     };
 
+    // mdBook's anchors: in a step, only as lines of their own, which the release removes
+    for (path, file) in &files {
+        if path.starts_with("steps")
+            && let Ok(text) = std::str::from_utf8(&file.contents)
+        {
+            errors.extend(misplaced_anchors(path, text));
+        }
+    }
+
     // the solution blocks
     let mut removed = Vec::new();
     let mut kept = Vec::new();
+    let mut origins = BTreeMap::new();
     let rust_files: Vec<PathBuf> = files.keys().filter(|p| p.extension().is_some_and(|e| e == "rs")).cloned().collect();
     for path in rust_files {
         let file = files.get_mut(&path).expect("listed");
@@ -294,13 +322,48 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         // where each todo! landed: blocks are in order, each shifts the later ones, and so
         // does each allow line above it
         let mut shift: isize = 0;
+        // where each released line comes from: each block's lines become its replacement's,
+        // lines the release writes
+        let mut origin = Vec::new();
+        let mut next = 1;
         for b in &blocks {
             let replacement = b.replacement(step, "\n").lines().count() as isize;
             let todo_line = (b.begin as isize + shift) as usize + replacement as usize - 1;
             let todo_line = todo_line + allow.iter().filter(|&&l| l < todo_line).count();
             removed.push(solution(b, Some(todo_line)));
             shift += replacement - (b.end - b.begin + 1) as isize;
+            origin.extend(next..b.begin);
+            origin.extend(std::iter::repeat_n(0, replacement as usize));
+            next = b.end + 1;
         }
+        origin.extend(next..=source.split_inclusive('\n').count());
+        let mut with_allow = Vec::with_capacity(origin.len() + allow.len());
+        for (k, &from) in origin.iter().enumerate() {
+            if allow.contains(&(k + 1)) {
+                with_allow.push(0);
+            }
+            with_allow.push(from);
+        }
+        origins.insert(path.clone(), with_allow);
+        file.contents = released.into_bytes();
+    }
+
+    // mdBook's anchor lines, out of every text file; the todo!s move up past those removed
+    for (path, file) in files.iter_mut() {
+        let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
+        let (released, anchors) = without_anchors(text);
+        if anchors.is_empty() {
+            continue;
+        }
+        for s in removed.iter_mut().filter(|s| &s.file == path) {
+            s.todo_line = s.todo_line.map(|l| l - anchors.iter().filter(|&&a| a < l).count());
+        }
+        let origin = origins.entry(path.clone()).or_insert_with(|| (1..=text.split_inclusive('\n').count()).collect());
+        let mut k = 0;
+        origin.retain(|_| {
+            k += 1;
+            !anchors.contains(&k)
+        });
         file.contents = released.into_bytes();
     }
 
@@ -335,8 +398,17 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         files.insert("Cargo.lock".into(), File { contents: pruned.into_bytes(), executable: false });
     }
 
-    let mut plan =
-        Plan { workspace: workspace.to_path_buf(), through, files, steps, removed, kept, left_out, dropped_members };
+    let mut plan = Plan {
+        workspace: workspace.to_path_buf(),
+        through,
+        files,
+        steps,
+        removed,
+        kept,
+        left_out,
+        dropped_members,
+        origins,
+    };
     let readme = student_readme(&plan);
     plan.files.insert("README.md".into(), File { contents: readme.into_bytes(), executable: false });
     let stamp = match plan.through {
@@ -696,6 +768,70 @@ pub fn prune_lock(lock: &str, dropped: &BTreeSet<String>) -> String {
 }
 
 // ---------------------------------------------------------------------------------------------
+// mdBook's anchors.
+
+/// Whether `line` is one of mdBook's anchor lines: a line comment alone on its line (blanks
+/// aside), `// ANCHOR: name` or `// ANCHOR_END: name`, with which the slides cut a part out of
+/// a step's source (`{{#include ../../steps/NN-name/src/lib.rs:name}}`). They are the slides'
+/// and mean nothing to a student: the release removes them, the whole line, from every file.
+pub fn is_anchor_line(line: &str) -> bool {
+    let Some(comment) = line.trim().strip_prefix("//") else { return false };
+    let comment = comment.trim_start();
+    let Some(name) = comment.strip_prefix("ANCHOR_END:").or_else(|| comment.strip_prefix("ANCHOR:")) else {
+        return false;
+    };
+    let name = name.trim();
+    !name.is_empty() && name.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+}
+
+/// Whether mdBook would take `line` for an anchor: it looks for `ANCHOR: name` or
+/// `ANCHOR_END: name` anywhere in a line, and leaves such a line out of what it includes.
+fn mdbook_reads_an_anchor(line: &str) -> bool {
+    ["ANCHOR:", "ANCHOR_END:"].iter().any(|key| {
+        line.match_indices(key).any(|(at, _)| {
+            line[at + key.len()..]
+                .trim_start()
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '-')
+        })
+    })
+}
+
+/// `text` without its anchor lines ([`is_anchor_line`]), and the lines removed (1-based, in
+/// `text`). Every other line is kept byte for byte, its line ending too.
+fn without_anchors(text: &str) -> (String, Vec<usize>) {
+    let mut out = String::with_capacity(text.len());
+    let mut removed = Vec::new();
+    for (k, line) in text.split_inclusive('\n').enumerate() {
+        if is_anchor_line(line) {
+            removed.push(k + 1);
+        } else {
+            out += line;
+        }
+    }
+    (out, removed)
+}
+
+/// An error for each line of a step's file that mdBook would read as an anchor but that is not
+/// an anchor line of its own (`let x = 1; // ANCHOR: x`, `/// ANCHOR: x`): the release could not
+/// remove it without removing code or docs, and would hand the slides' anchor to the student.
+fn misplaced_anchors(path: &Path, text: &str) -> Vec<String> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, line)| mdbook_reads_an_anchor(line) && !is_anchor_line(line))
+        .map(|(k, line)| {
+            format!(
+                "{}:{}: an mdBook anchor must be a line comment alone on its line, `// ANCHOR: name` or `// ANCHOR_END: name` (the release removes those lines): `{}`",
+                slash(path),
+                k + 1,
+                line.trim()
+            )
+        })
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
 // Solutions that would leak.
 
 /// Words that say nothing of a solution on their own.
@@ -771,7 +907,8 @@ fn may_appear(line: &str) -> bool {
 }
 
 /// An error for each line of a removed solution that a released file holds (trivial and
-/// [`SHARED_LINES`] aside), naming the file's line and the solution's. Lines of kept solutions
+/// [`SHARED_LINES`] aside), naming the file's line (in the workspace, [`Plan::origin`]) and the
+/// solution's. Lines of kept solutions
 /// (with `--through`) are not searched: a step handed out may share lines with a later one.
 fn leaks(plan: &Plan) -> Vec<String> {
     // each removed solution's lines that must not appear, with their line in the source
@@ -779,7 +916,8 @@ fn leaks(plan: &Plan) -> Vec<String> {
     for s in &plan.removed {
         for (k, l) in s.lines.iter().enumerate() {
             let line = normalise_line(l);
-            if !may_appear(&line) {
+            // an anchor line is the slides', not the solution's, and no release holds one
+            if !may_appear(&line) && !is_anchor_line(l) {
                 by_line.entry(line).or_default().push((s, s.block.begin + 1 + k));
             }
         }
@@ -797,7 +935,9 @@ fn leaks(plan: &Plan) -> Vec<String> {
         let kept: Vec<(usize, usize)> =
             plan.kept.iter().filter(|s| &s.file == path).map(|s| (s.block.begin, s.block.end)).collect();
         for (k, raw) in text.lines().enumerate() {
-            let n = k + 1;
+            // the line in the workspace, where it would be mended (a line the release wrote, a
+            // todo!, is named by its place in the release)
+            let n = plan.origin(path, k + 1).unwrap_or(k + 1);
             let line = normalise_line(raw);
             if may_appear(&line) || kept.iter().any(|&(b, e)| (b..=e).contains(&n)) {
                 continue;
