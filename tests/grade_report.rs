@@ -11,11 +11,8 @@
 //! `target/artefacts/grade-report.png`, with the page as `target/artefacts/grade-report.html`.
 
 use std::fs;
-use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use trax_course::course::grade::report;
@@ -44,124 +41,18 @@ impl Drop for Dir {
 
 // ---- The browser ---------------------------------------------------------------------------------
 
-/// What headless Chromium made of a page.
-struct Opened {
-    /// The DOM once the page had loaded, serialised (`--dump-dom`).
-    dom: String,
-    /// The page's console messages (Chromium's `CONSOLE` log lines).
-    console: Vec<String>,
-}
+mod browser;
+
+use browser::{Opened, body_attribute, is_png};
 
 /// The browser, or `None` when `TRAX_SKIP_BROWSER=1` lets the tests go on without one.
 fn chromium() -> Option<PathBuf> {
-    if let Some(path) = std::env::var_os("TRAX_CHROMIUM").filter(|p| !p.is_empty()) {
-        return Some(PathBuf::from(path));
-    }
-    let on_path = std::env::var_os("PATH")
-        .into_iter()
-        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
-        .flat_map(|dir| ["chromium", "chromium-browser"].map(|name| dir.join(name)))
-        .find(|path| path.is_file());
-    if on_path.is_some() {
-        return on_path;
-    }
-    if std::env::var_os("TRAX_SKIP_BROWSER").is_some_and(|v| v == "1") {
-        eprintln!("NOTE: no chromium found; TRAX_SKIP_BROWSER=1, so report.html is not opened in a browser");
-        return None;
-    }
-    panic!(
-        "\n\n*** report.html is checked in headless Chromium, and none was found ***\n\
-         Install it (Debian: `apt-get install -y chromium`), name it with TRAX_CHROMIUM=PATH,\n\
-         or set TRAX_SKIP_BROWSER=1 to check only the page's text.\n"
-    );
+    browser::chromium("report.html", "the page's text")
 }
 
-/// Opens `page` in headless Chromium, with a fresh profile, and waits until it has loaded (its
-/// load handlers run before the DOM is dumped); with `screenshot`, also saves the window.
+/// Opens `page` in headless Chromium (a window of 1280 x 2000) and waits until it has loaded.
 fn open(browser: &Path, page: &Path, screenshot: Option<&Path>) -> Opened {
-    static OPENED: AtomicUsize = AtomicUsize::new(0);
-    let profile = std::env::temp_dir().join(format!(
-        "trax-grade-report-profile-{}-{}",
-        std::process::id(),
-        OPENED.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = fs::remove_dir_all(&profile);
-    fs::create_dir_all(&profile).unwrap();
-    let mut cmd = Command::new(browser);
-    cmd.args([
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--hide-scrollbars",
-        "--enable-logging=stderr",
-        "--v=0",
-        "--window-size=1280,2000",
-    ])
-    .arg(format!("--user-data-dir={}", profile.display()));
-    if let Some(shot) = screenshot {
-        fs::create_dir_all(shot.parent().unwrap()).unwrap();
-        let _ = fs::remove_file(shot);
-        cmd.arg(format!("--screenshot={}", shot.display()));
-    }
-    let page = fs::canonicalize(page).unwrap();
-    let (stdout, stderr) = (profile.with_extension("out"), profile.with_extension("err"));
-    cmd.arg("--dump-dom")
-        .arg(format!("file://{}", page.display()))
-        .stdout(fs::File::create(&stdout).unwrap())
-        .stderr(fs::File::create(&stderr).unwrap())
-        .process_group(0);
-    let mut child = cmd.spawn().unwrap_or_else(|e| panic!("{}: {e}", browser.display()));
-    // A page that opens a dialog (an injected `alert(1)`) never finishes loading: the watchdog
-    // turns that into a failure instead of a test that never ends. It is no time limit on the
-    // page (which loads in about a second), only on a browser that is stuck.
-    let deadline = Instant::now() + BROWSER_STUCK;
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break Some(status);
-        }
-        if Instant::now() > deadline {
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    if status.is_none() {
-        let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", child.id())]).status();
-        let _ = child.wait();
-    }
-    let dom = fs::read_to_string(&stdout).unwrap_or_default();
-    let log = fs::read_to_string(&stderr).unwrap_or_default();
-    for path in [&profile, &stdout, &stderr] {
-        let _ = fs::remove_dir_all(path);
-        let _ = fs::remove_file(path);
-    }
-    let Some(status) = status else {
-        panic!(
-            "{} was still loading {} after {} s and was stopped: a page that opens a dialog (did an \
-             injected alert() run?) never finishes loading in a headless browser\n{log}",
-            browser.display(),
-            page.display(),
-            BROWSER_STUCK.as_secs()
-        );
-    };
-    assert!(status.success(), "{} failed ({status}):\n{log}", browser.display());
-    Opened { dom, console: log.lines().filter(|l| l.contains(":CONSOLE")).map(str::to_string).collect() }
-}
-
-/// How long a browser may take on a page before it is taken to be stuck.
-const BROWSER_STUCK: Duration = Duration::from_secs(60);
-
-/// The value of `<body>`'s attribute `name` in the dumped DOM.
-fn body_attribute(dom: &str, name: &str) -> Option<String> {
-    let start = dom.find("<body")?;
-    let tag = &dom[start..start + dom[start..].find('>')?];
-    let key = format!(" {name}=\"");
-    let at = tag.find(&key)? + key.len();
-    Some(tag[at..at + tag[at..].find('"')?].to_string())
+    browser::open(browser, page, (1280, 2000), screenshot, &[])
 }
 
 /// What is wrong with an opened page: a console message, a picture that did not decode, a
@@ -490,8 +381,7 @@ fn the_page_opens_offline_in_chromium_with_every_picture_and_no_injected_script(
 
     // the screenshot: a PNG of the window (its width in the IHDR chunk)
     let bytes = fs::read(&shot).unwrap_or_else(|e| panic!("{}: {e}", shot.display()));
-    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 10_000, "{}", shot.display());
-    assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 1280);
+    assert!(is_png(&bytes, 1280, 10_000), "{}", shot.display());
     fs::copy(&page, artefact("grade-report.html")).unwrap();
     eprintln!("report.html: {} bytes; screenshot: {}", fs::metadata(&page).unwrap().len(), shot.display());
 }
