@@ -144,13 +144,22 @@ impl Canvas {
         })
     }
 
-    /// Writes the canvas to `path` as a PNG, through a temporary file.
+    /// Writes the canvas to `path` as a PNG ([`Canvas::encode_png`]), through a temporary file.
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        let image = image::RgbImage::from_raw(self.width, self.height, self.rgb.clone())
-            .ok_or_else(|| std::io::Error::other("the canvas's buffer does not match its size"))?;
-        trax_sim::output::write_atomically(path, |out| {
-            image::DynamicImage::ImageRgb8(image).write_to(out, image::ImageFormat::Png).map_err(std::io::Error::other)
-        })
+        trax_sim::output::write_atomically(path, |out| self.encode_png(out))
+    }
+
+    /// The canvas as a PNG, deflated at the encoder's default level with adaptive filtering: a
+    /// plot's PNG is about a third of what the `image` crate's fast default makes of it.
+    pub fn encode_png(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+        use image::ImageEncoder;
+        use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+        if self.rgb.len() != 3 * self.width as usize * self.height as usize {
+            return Err(std::io::Error::other("the canvas's buffer does not match its size"));
+        }
+        PngEncoder::new_with_quality(out, CompressionType::Default, FilterType::Adaptive)
+            .write_image(&self.rgb, self.width, self.height, image::ExtendedColorType::Rgb8)
+            .map_err(std::io::Error::other)
     }
 }
 
