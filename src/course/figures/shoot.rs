@@ -1,6 +1,6 @@
 //! The renders a figure is made of: a kernel of `trax steps` (or any [`Kernel`]) on a scene of
 //! the workspace, seeded, with the timing model when a figure reports cycles; and what a figure
-//! measures them against (a step's reference image, [`reference`]).
+//! measures them against (a step's reference image, [`reference()`]).
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
