@@ -115,9 +115,10 @@ pub fn filters(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
 }
 
 /// Uniform against cosine-weighted ambient occlusion (the figure's kernels) at equal samples,
-/// hence equal rays: each image with the rays it traced and its noise, the spread of a pixel
-/// over `settings.seeds` renders with seeds `seed, seed + 1, ...` ([`relative_spread`]); the
-/// first render is the one shown.
+/// hence equal rays: each image with the rays it traced and its noise, the typical pixel's
+/// spread over `settings.seeds` renders with seeds `seed, seed + 1, ...` ([`median_spread`]),
+/// and its variance against the least noisy one's. The first render is the one shown, and with
+/// `settings.crop` (and `settings.zoom`) the part it frames is enlarged under each.
 pub fn ambient_occlusion(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     if figure.kernels.is_empty() {
         return Err(figure.error("needs a `kernel`: the ambient occlusion samplers to compare"));
@@ -142,23 +143,30 @@ pub fn ambient_occlusion(figure: &Figure, ctx: &Context) -> Result<Canvas, Strin
             first.get_or_insert(rendered);
         }
         let first = first.expect("two seeds at least");
-        measured.push((entry, label, relative_spread(&images), first));
+        measured.push((entry, label, median_spread(&images), first));
     }
     let lowest = measured.iter().map(|(_, _, noise, _)| *noise).fold(f64::INFINITY, f64::min);
-    let shown: Vec<Panel> = measured
+    let shown: Vec<(Picture, Vec<String>)> = measured
         .iter()
         .map(|(entry, name, noise, rendered)| {
             let map = tonemap::resolve(entry.tonemap, &rendered.pixels, None, None);
             let label = vec![
                 name.clone(),
                 format!("{}, {} rays", spp_label(&rendered.stats), grouped(rendered.stats.rays.total())),
-                format!("noise {noise:.4}: variance {:.2}x", (noise / lowest).powi(2)),
+                format!("noise {noise:.4}, variance {:.2}x", (noise / lowest).powi(2)),
             ];
-            Panel { picture: picture(&rendered.pixels, size, &map, scale), label }
+            (picture(&rendered.pixels, size, &map, 1), label)
         })
         .collect();
-    let title = format!("Ambient occlusion, {size}x{size}; noise: a pixel's spread over {seeds} seeds");
-    layout(&title, &shown, shown.len())
+    let title = format!("Ambient occlusion, {size}x{size}: noise over {seeds} seeds (median pixel)");
+    if figure.settings.contains_key("crop") {
+        whole_and_enlarged(&title, shown, crop(figure, ctx)?, zoom(figure)?, scale)
+    } else {
+        let columns = shown.len();
+        let cells: Vec<Panel> =
+            shown.into_iter().map(|(picture, label)| Panel { picture: picture.enlarged(scale), label }).collect();
+        layout(&title, &cells, columns)
+    }
 }
 
 /// Kajiya path tracing's two ways to spend rays: `settings.gi_rays = N` GI rays at the first hit
@@ -215,24 +223,20 @@ pub fn depth_strip(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
         renders.push(shoot::render_named(&scene, name, shot, None).map_err(|e| figure.error(e))?);
     }
     let deepest = depths.iter().enumerate().max_by_key(|(_, d)| **d).map(|(k, _)| k).expect("a depth at least");
-    let map = tonemap::resolve(entry.tonemap, &renders[deepest].pixels, None, None);
-    let whole = mean_luminance(&renders[deepest].pixels);
+    let converged = exposure_image(figure, ctx)?;
+    let map = tonemap::resolve(entry.tonemap, converged.as_deref().unwrap_or(&renders[deepest].pixels), None, None);
     let shown: Vec<Panel> = renders
         .iter()
         .zip(&depths)
         .map(|(rendered, depth)| Panel {
             picture: picture(&rendered.pixels, size, &map, scale),
-            label: vec![
-                format!("depth {depth}"),
-                format!("{:.1} %", 100.0 * mean_luminance(&rendered.pixels) / whole.max(f64::MIN_POSITIVE)),
-            ],
+            label: vec![format!("depth {depth}"), format!("{} rays", short(rendered.stats.rays.total()))],
         })
         .collect();
     let title = format!(
-        "{}, {size}x{size}, {}: maximum depth, and the mean luminance against depth {}",
+        "{}, {size}x{size}, {}: the maximum path depth, and the rays it took",
         entry.name,
-        spp_label(&renders[0].stats),
-        depths[deepest]
+        spp_label(&renders[0].stats)
     );
     layout(&title, &shown, shown.len())
 }
@@ -258,7 +262,7 @@ pub fn roulette(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let map = tonemap::resolve(entry.tonemap, &reference.estimate.mean, None, None);
     let mut shown = Vec::new();
     for (how, options) in [
-        (format!("roulette from {from}"), PathOptions { roulette_from: from, ..PathOptions::default() }),
+        (format!("roulette from segment {from}"), PathOptions { roulette_from: from, ..PathOptions::default() }),
         (
             format!("no roulette, depth {}", reference.image.depth),
             PathOptions { no_roulette: true, ..PathOptions::default() },
@@ -327,10 +331,11 @@ pub fn tone_mapping(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
         shoot::render_named(&scene, name, Shot::new(size, samples, figure.seed), None).map_err(|e| figure.error(e))?;
     let pixels = &rendered.pixels;
     let scale = scale(figure, 1)?;
+    let converged = exposure_image(figure, ctx)?;
     let shown: Vec<Panel> = ToneMapKind::ALL
         .iter()
         .map(|&kind| {
-            let map = tonemap::resolve(kind, pixels, None, None);
+            let map = tonemap::resolve(kind, converged.as_deref().unwrap_or(pixels), None, None);
             Panel { picture: picture(pixels, size, &map, scale), label: operator_label(&map, pixels) }
         })
         .collect();
@@ -349,7 +354,8 @@ pub fn scene(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let samples = ctx.samples(one(figure, &figure.samples, "samples")?);
     let rendered =
         shoot::render_named(&scene, name, Shot::new(size, samples, figure.seed), None).map_err(|e| figure.error(e))?;
-    let map = tonemap::resolve(entry.tonemap, &rendered.pixels, None, None);
+    let converged = exposure_image(figure, ctx)?;
+    let map = tonemap::resolve(entry.tonemap, converged.as_deref().unwrap_or(&rendered.pixels), None, None);
     let scale = scale(figure, 1)?;
     let whole = picture(&rendered.pixels, size, &map, 1);
     let label = vec![
@@ -544,6 +550,20 @@ fn outline(picture: &mut Picture, x: u32, y: u32, side: u32) {
     }
 }
 
+/// The image a figure's tone map is resolved on, if not on its own render: the converged mean of
+/// the step's reference image `settings.exposure_from` names (of the same scene). A noisy
+/// render's log-average luminance is led down by its darkest pixels (a path tracer's pixels that
+/// no path lit), so the exposure it gives is too bright for the image the render converges to.
+fn exposure_image(figure: &Figure, ctx: &Context) -> Result<Option<Vec<Vec3>>, String> {
+    if !figure.settings.contains_key("exposure_from") {
+        return Ok(None);
+    }
+    let name = figure.setting_str("exposure_from", "")?;
+    let (_, estimate) =
+        shoot::reference(ctx, name).map_err(|e| figure.error(format!("settings.exposure_from: {e}")))?;
+    Ok(Some(estimate.mean))
+}
+
 /// A linear image (framebuffer order) of `size x size` pixels through `map`, shown `scale`
 /// times larger.
 fn picture(pixels: &[Vec3], size: u32, map: &ToneMap, scale: u32) -> Picture {
@@ -643,6 +663,25 @@ fn grouped(n: u64) -> String {
     out
 }
 
+/// A count in three figures: 980, 1.23 k, 45.6 M.
+fn short(n: u64) -> String {
+    let x = n as f64;
+    let (value, unit) = match n {
+        0..1_000 => return n.to_string(),
+        1_000..1_000_000 => (x / 1e3, "k"),
+        1_000_000..1_000_000_000 => (x / 1e6, "M"),
+        _ => (x / 1e9, "G"),
+    };
+    let decimals = if value < 10.0 {
+        2
+    } else if value < 100.0 {
+        1
+    } else {
+        0
+    };
+    format!("{value:.decimals$} {unit}")
+}
+
 /// The samples a pixel with one GI ray that trace about as many rays as `target`, given that
 /// one sample a pixel traced `one_sample` rays: the nearest whole count, at least 1.
 fn equal_ray_samples(target: u64, one_sample: u64) -> u32 {
@@ -651,31 +690,31 @@ fn equal_ray_samples(target: u64, one_sample: u64) -> u32 {
     u32::try_from(nearest).unwrap_or(u32::MAX).max(1)
 }
 
-/// The noise of one render, from renders of the same image with different seeds: each pixel
-/// channel's sample standard deviation over the renders (`n - 1` in the denominator), as a root
-/// mean square over the image, over the RMS value of the renders' mean image. 0 for fewer than
-/// two renders or a black mean.
-fn relative_spread(images: &[Vec<Vec3>]) -> f64 {
+/// The noise of the typical pixel, from renders of the same image with different seeds: the
+/// median over the pixels of the sample standard deviation of a pixel's luminance over the
+/// renders (`n - 1` in the denominator), over the mean luminance of the renders' mean image.
+/// The median, unlike a mean, is not led by the few pixels on an edge, whose spread comes from
+/// where the samples fall in the pixel. 0 for fewer than two renders or a black mean.
+fn median_spread(images: &[Vec<Vec3>]) -> f64 {
     let n = images.len();
     let Some(first) = images.first() else { return 0.0 };
     if n < 2 || first.is_empty() {
         return 0.0;
     }
-    let (mut variance, mut square) = (0.0, 0.0);
+    let mut spreads = Vec::with_capacity(first.len());
+    let mut total = 0.0;
     for p in 0..first.len() {
-        for c in 0..3 {
-            let values = images.iter().map(|image| f64::from(image[p][c]));
-            let mean = values.clone().sum::<f64>() / n as f64;
-            variance += values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64;
-            square += mean * mean;
-        }
+        let values: Vec<f64> = images.iter().map(|image| f64::from(tonemap::luminance(image[p]))).collect();
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let variance = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64;
+        spreads.push(variance.sqrt());
+        total += mean;
     }
-    if square > 0.0 { (variance / square).sqrt() } else { 0.0 }
-}
-
-/// The mean luminance of a linear image.
-fn mean_luminance(pixels: &[Vec3]) -> f64 {
-    pixels.iter().map(|&c| f64::from(tonemap::luminance(c))).sum::<f64>() / pixels.len().max(1) as f64
+    let mean = total / first.len() as f64;
+    spreads.sort_by(f64::total_cmp);
+    let k = spreads.len();
+    let median = if k % 2 == 1 { spreads[k / 2] } else { (spreads[k / 2 - 1] + spreads[k / 2]) / 2.0 };
+    if mean > 0.0 { median / mean } else { 0.0 }
 }
 
 /// What a tone map panel says: the operator, its parameters, and for the clamped image the
@@ -707,6 +746,11 @@ mod tests {
             assert_eq!(grouped(n), text);
         }
         assert_eq!(per_pixel(16 * 1024, 1024), "16 spp");
+        for (n, text) in
+            [(980, "980"), (1234, "1.23 k"), (45_600_000, "45.6 M"), (999_400, "999 k"), (7_000_000_000, "7.00 G")]
+        {
+            assert_eq!(short(n), text);
+        }
         assert_eq!(per_pixel(1500, 1000), "1.50 spp");
     }
 
@@ -722,16 +766,32 @@ mod tests {
     }
 
     #[test]
-    fn the_spread_is_the_standard_deviation_over_the_mean() {
-        // one pixel, grey: 1 and 3 over two seeds have a mean of 2 and a standard deviation of √2
-        let images = [vec![Vec3::splat(1.0)], vec![Vec3::splat(3.0)]];
-        assert!((relative_spread(&images) - 2f64.sqrt() / 2.0).abs() < 1e-12);
+    fn the_noise_is_the_median_pixel_spread_over_the_mean() {
+        // three pixels over two seeds: spreads of 0, √2 and 2√2 in luminance (grey, so luminance
+        // is the value), the median √2; the mean image's mean luminance is (1 + 2 + 3) / 3 = 2
+        let images = [
+            vec![Vec3::splat(1.0), Vec3::splat(1.0), Vec3::splat(1.0)],
+            vec![Vec3::splat(1.0), Vec3::splat(3.0), Vec3::splat(5.0)],
+        ];
+        assert!((median_spread(&images) - 2f64.sqrt() / 2.0).abs() < 1e-9, "{}", median_spread(&images));
+        // a wild pixel (one of five) does not move the median spread, only the mean it is over
+        let calm = [vec![Vec3::ONE; 5], vec![Vec3::splat(1.5); 5]];
+        let mut wild = calm.clone();
+        wild[1][0] = Vec3::splat(1000.0);
+        let absolute = |images: &[Vec<Vec3>]| median_spread(images) * mean_luminance(&mean_of(images));
+        assert!((absolute(&calm) - 0.5 / 2f64.sqrt()).abs() < 1e-6, "{}", absolute(&calm));
+        assert!((absolute(&wild) - absolute(&calm)).abs() < 1e-6, "{} against {}", absolute(&wild), absolute(&calm));
         // the same render twice has no spread; fewer than two renders have none to measure
-        assert_eq!(relative_spread(&[vec![Vec3::ONE; 4], vec![Vec3::ONE; 4]]), 0.0);
-        assert_eq!(relative_spread(&[vec![Vec3::ONE; 4]]), 0.0);
-        // doubling the spread about the same mean doubles the noise
-        let wide = [vec![Vec3::splat(0.0)], vec![Vec3::splat(4.0)]];
-        assert!((relative_spread(&wide) - 2.0 * relative_spread(&images)).abs() < 1e-12);
+        assert_eq!(median_spread(&[vec![Vec3::ONE; 4], vec![Vec3::ONE; 4]]), 0.0);
+        assert_eq!(median_spread(&[vec![Vec3::ONE; 4]]), 0.0);
+    }
+
+    fn mean_luminance(pixels: &[Vec3]) -> f64 {
+        pixels.iter().map(|&c| f64::from(tonemap::luminance(c))).sum::<f64>() / pixels.len() as f64
+    }
+
+    fn mean_of(images: &[Vec<Vec3>]) -> Vec<Vec3> {
+        (0..images[0].len()).map(|p| images.iter().map(|i| i[p]).sum::<Vec3>() / images.len() as f32).collect()
     }
 
     #[test]
