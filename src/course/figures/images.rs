@@ -178,6 +178,12 @@ pub fn gi_rays(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let scale = scale(figure, 6)?;
     let entry = entry(figure, figure.kernel()?)?;
     let gi = figure.setting_u32("gi_rays", 16)?;
+    // the figure's own count is checked, also in a quick run, where it may shrink to 1
+    let asked = PathOptions { gi_rays: gi, ..PathOptions::default() };
+    asked
+        .validate()
+        .and_then(|()| asked.check_for(&entry))
+        .map_err(|e| figure.error(format!("settings.gi_rays: {e}")))?;
     let gi = ctx.samples(gi);
     let branched = PathOptions { gi_rays: gi, ..PathOptions::default() };
     let options = PathOptions::default();
