@@ -44,13 +44,14 @@ mod browser;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fs;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use browser::{Opened, body_attribute, is_png};
+use trax_course::course::release::normalise;
 
 /// How many browsers run at once (each with [`PAGES_A_BROWSER`] pages): two keep 2 cores busy.
 const BROWSERS: usize = 2;
@@ -101,21 +102,6 @@ impl Drop for TempDir {
             let _ = fs::remove_dir_all(&self.0);
         }
     }
-}
-
-/// `a/b/../c` as `a/c`, without the file system.
-fn normalise(path: &Path) -> PathBuf {
-    let mut out = PathBuf::new();
-    for c in path.components() {
-        match c {
-            Component::ParentDir => {
-                out.pop();
-            }
-            Component::CurDir => {}
-            c => out.push(c),
-        }
-    }
-    out
 }
 
 /// The files under `dir` whose name ends with `.ext`, sorted, relative to `dir`.

@@ -672,7 +672,7 @@ fn check_paths(manifest_path: &Path, manifest: &str, files: &BTreeMap<PathBuf, F
 }
 
 /// `a/b/../c` as `a/c` (no file system access).
-fn normalise(path: &Path) -> PathBuf {
+pub fn normalise(path: &Path) -> PathBuf {
     let mut out = PathBuf::new();
     for c in path.components() {
         match c {

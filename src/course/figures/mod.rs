@@ -31,6 +31,7 @@ use clap::Args;
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::course::grade::rubric::line_of;
 use crate::error::{Error, Result};
 pub use canvas::Canvas;
 
@@ -221,11 +222,6 @@ struct RawFigure {
     seed: Option<u64>,
     #[serde(default)]
     settings: toml::Table,
-}
-
-/// The 1-based line of byte `offset` in `text`.
-fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
 }
 
 /// Reads the manifest at `path`.

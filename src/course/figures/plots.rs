@@ -58,6 +58,15 @@ fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).color(&INK)
 }
 
+/// Where the charts start: under the title.
+const PLOTS_TOP: i32 = MARGIN + 34;
+
+/// A figure's canvas, `width` wide: the title, then charts down to `notes_y`, then `notes`
+/// lines of notes and the margin.
+fn canvas_for(width: u32, notes_y: i32, notes: usize) -> Canvas {
+    Canvas::new(width, (notes_y + notes as i32 * NOTE_LINE + MARGIN) as u32)
+}
+
 /// Writes `lines` at `(x, y)`, one under the other.
 fn notes(root: &Area<'_>, lines: &[String], x: i32, y: i32) -> Drawn {
     for (k, line) in lines.iter().enumerate() {
@@ -258,13 +267,12 @@ pub fn onb(figure: &Figure, _ctx: &Context) -> Result<Canvas, String> {
     ];
     let eye = Vec3::new(-1.0, -1.0, -1.0);
     let length = 0.24;
-    let top = MARGIN + 34;
+    let top = PLOTS_TOP;
     let centre_y = top + 46 + (radius * (1.0 + length)) as i32 + 6;
     let key_y = centre_y + (radius * (1.0 + length)) as i32 + 14;
     let notes_y = key_y + 26;
     let width = 2 * panel as u32 + 2 * MARGIN as u32;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
         let headings = [
@@ -397,13 +405,12 @@ pub fn directions(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let row = plot + caption + labels_x + 2 * margin;
     let (above_w, beside_w) = (plot + labels_y + 2 * margin, 2 * plot + labels_y + 2 * margin);
     let width = (MARGIN + above_w + 10 + beside_w + MARGIN) as u32;
-    let notes_y = MARGIN + 34 + 2 * row + 10;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let notes_y = PLOTS_TOP + 2 * row + 10;
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
         for (k, ((name, _, colour), (dirs, _))) in samplers.iter().zip(&drawn).enumerate() {
-            let top = MARGIN + 34 + k as i32 * row;
+            let top = PLOTS_TOP + k as i32 * row;
             let above = root.clone().shrink((MARGIN, top), (above_w as u32, row as u32));
             let beside = root.clone().shrink((MARGIN + above_w + 10, top), (beside_w as u32, row as u32));
             for (area, side) in [(&above, false), (&beside, true)] {
@@ -572,12 +579,11 @@ pub fn convergence(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let (e_lo, e_hi) = errors.fold((f64::INFINITY, 0.0f64), |(lo, hi), e| (lo.min(e), hi.max(e)));
     let (e_lo, e_hi) = ((e_lo / 1.6).max(1e-6), (e_hi * 1.6).max(2e-6));
     let (width, plot_h) = (1000u32, 520i32);
-    let notes_y = MARGIN + 34 + plot_h + 8;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let notes_y = PLOTS_TOP + plot_h + 8;
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
-        let area = root.clone().shrink((MARGIN, MARGIN + 34), (width - 2 * MARGIN as u32, plot_h as u32));
+        let area = root.clone().shrink((MARGIN, PLOTS_TOP), (width - 2 * MARGIN as u32, plot_h as u32));
         let mut chart = ChartBuilder::on(&area)
             .margin(8)
             .x_label_area_size(44)
@@ -639,24 +645,6 @@ pub fn convergence(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
 
 // ---- energy: how much each path length carries ------------------------------------------------------
 
-/// A render on a black background: the image and the statistics. A camera ray that misses
-/// then brings back nothing, as in the kernel's path counters, which count only emitters met.
-fn render_on_black(scene: &Scene, kernel: &dyn Kernel, shot: Shot) -> Result<(Vec<Vec3>, Stats), String> {
-    let settings = Settings {
-        width: shot.size,
-        height: shot.size,
-        num_samples: shot.samples,
-        ray_depth: shot.depth,
-        background: [0.0; 3],
-        ..Settings::default()
-    };
-    let settings = crate::render::with_heap(settings, kernel).map_err(|e| e.to_string())?;
-    let machine = Machine::load(scene, &settings).map_err(|e| e.to_string())?;
-    let result =
-        run(&machine, kernel, &RunOptions { seed: shot.seed, threads: None }, None).map_err(|e| e.to_string())?;
-    Ok((machine.framebuffer(), result.stats))
-}
-
 /// The mean luminance of an image's pixels.
 fn mean_luminance(pixels: &[Vec3]) -> f64 {
     pixels.iter().map(|&p| luminance(p) as f64).sum::<f64>() / pixels.len().max(1) as f64
@@ -703,10 +691,12 @@ pub fn energy(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let mut means = Vec::new();
     let mut last = None;
     for d in 1..=depth {
-        let (pixels, stats) = render_on_black(&scene, kernel.as_ref(), Shot::new(size, samples, figure.seed).depth(d))
-            .map_err(|e| figure.error(e))?;
-        means.push(mean_luminance(&pixels));
-        last = Some((pixels.len(), stats));
+        // on black: a camera ray that misses brings back nothing, as in the kernel's path
+        // counters, which count only the emitters met
+        let shot = Shot::new(size, samples, figure.seed).depth(d).background([0.0; 3]);
+        let rendered = render(&scene, kernel.as_ref(), shot, None).map_err(|e| figure.error(e))?;
+        means.push(mean_luminance(&rendered.pixels));
+        last = Some((rendered.pixels.len(), rendered.stats));
     }
     let (pixels, stats) = last.expect("at least one depth");
     let counted = counted_energy(&stats, pixels, samples, depth);
@@ -737,12 +727,11 @@ pub fn energy(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let top = counted.iter().chain(&measured).fold(0.0f64, |a, &b| a.max(b)) * 1.15;
     let bottom = measured.iter().fold(0.0f64, |a, &b| a.min(b)) * 1.15;
     let (width, plot_h) = (1000u32, 500i32);
-    let notes_y = MARGIN + 34 + plot_h + 8;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let notes_y = PLOTS_TOP + plot_h + 8;
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
-        let area = root.clone().shrink((MARGIN, MARGIN + 34), (width - 2 * MARGIN as u32, plot_h as u32));
+        let area = root.clone().shrink((MARGIN, PLOTS_TOP), (width - 2 * MARGIN as u32, plot_h as u32));
         let mut chart = ChartBuilder::on(&area)
             .margin(8)
             .x_label_area_size(44)
@@ -1035,16 +1024,15 @@ pub fn timing_steps(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
         })
         .collect();
     let (width, chart_h) = (1100u32, 330i32);
-    let notes_y = MARGIN + 34 + 2 * chart_h + 8;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let notes_y = PLOTS_TOP + 2 * chart_h + 8;
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
         let inner = width - 2 * MARGIN as u32;
-        let top = root.clone().shrink((MARGIN, MARGIN + 34), (inner, chart_h as u32));
+        let top = root.clone().shrink((MARGIN, PLOTS_TOP), (inner, chart_h as u32));
         let y = up_to(cycles.iter().map(|g| g.bars[0].value));
         bar_chart(&top, "Cycles of the frame", "cycles", &cycles, y, &|v| axis_short(*v))?;
-        let bottom = root.clone().shrink((MARGIN, MARGIN + 34 + chart_h), (inner, chart_h as u32));
+        let bottom = root.clone().shrink((MARGIN, PLOTS_TOP + chart_h), (inner, chart_h as u32));
         let y = rate_range(hits.iter().map(|g| g.bars[0].value));
         bar_chart(&bottom, "L1 hit rate (the axis starts above 0)", "L1 hit rate", &hits, y, &|v| percent(*v, 1))?;
         notes(root, &lines, MARGIN, notes_y)
@@ -1107,13 +1095,12 @@ pub fn timing_spp(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     }
     let (width, chart_w, chart_h) = (1200u32, 390i32, 300i32);
     let row_h = chart_h + 30;
-    let notes_y = MARGIN + 34 + configs.len() as i32 * row_h + 4;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let notes_y = PLOTS_TOP + configs.len() as i32 * row_h + 4;
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
         for (c, (machine, by_scene)) in machines.iter().zip(&reports).enumerate() {
-            let top = MARGIN + 34 + c as i32 * row_h;
+            let top = PLOTS_TOP + c as i32 * row_h;
             root.draw_text(machine, &font(15.0), (MARGIN, top))?;
             let metrics: [(&str, &str, Metric); 3] = [
                 ("Cycles a sample", "cycles / samples a pixel", |r, n| r.cycles as f64 / n as f64),
@@ -1301,14 +1288,12 @@ pub fn timing_ao(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
         ),
     ];
     let (width, chart_w, chart_h) = (1140u32, 370i32, 340i32);
-    let notes_y = MARGIN + 34 + chart_h + 8;
-    let height = (notes_y + lines.len() as i32 * NOTE_LINE + MARGIN) as u32;
-    let mut canvas = Canvas::new(width, height);
+    let notes_y = PLOTS_TOP + chart_h + 8;
+    let mut canvas = canvas_for(width, notes_y, lines.len());
     canvas.draw(|root| {
         root.draw_text(&figure.caption, &font(TITLE_SIZE), (MARGIN, MARGIN))?;
         for (k, (caption, y_desc, groups)) in charts.iter().enumerate() {
-            let area =
-                root.clone().shrink((MARGIN + k as i32 * chart_w, MARGIN + 34), (chart_w as u32, chart_h as u32));
+            let area = root.clone().shrink((MARGIN + k as i32 * chart_w, PLOTS_TOP), (chart_w as u32, chart_h as u32));
             let y = up_to(groups.iter().map(|g| g.bars[0].value));
             let format = move |v: &f64| if k == 0 { format!("{v:.4}") } else { axis_short(*v) };
             bar_chart(&area, caption, y_desc, groups, y, &format)?;

@@ -20,19 +20,25 @@ use crate::kernels::{self, PathOptions};
 use super::Context;
 
 /// One render: `samples` samples a pixel of a square image of `size` pixels, paths of at most
-/// `depth` segments, seed `seed`.
+/// `depth` segments, seed `seed`, what a ray that leaves the scene brings back (`background`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shot {
     pub size: u32,
     pub samples: u32,
     pub depth: u32,
     pub seed: u64,
+    pub background: [f32; 3],
 }
 
 impl Shot {
-    /// `size²` pixels, `samples` a pixel, depth 8 (`trax render`'s default), seed `seed`.
+    /// `size²` pixels, `samples` a pixel, depth 8 and the background of `trax render`'s defaults,
+    /// seed `seed`.
     pub fn new(size: u32, samples: u32, seed: u64) -> Shot {
-        Shot { size, samples, depth: 8, seed }
+        Shot { size, samples, depth: 8, seed, background: Settings::default().background }
+    }
+
+    pub fn background(self, background: [f32; 3]) -> Shot {
+        Shot { background, ..self }
     }
 
     pub fn depth(self, depth: u32) -> Shot {
@@ -83,6 +89,7 @@ pub fn render(
         height: shot.size,
         num_samples: shot.samples,
         ray_depth: shot.depth,
+        background: shot.background,
         ..Settings::default()
     };
     let settings = crate::render::with_heap(settings, kernel).map_err(|e| e.to_string())?;
