@@ -130,3 +130,16 @@ fn a_bad_manifest_names_its_line_and_writes_nothing() {
         assert!(!out.exists() || pngs(&out).is_empty(), "{manifest:?} wrote a figure");
     }
 }
+
+/// In a workspace without the slides (a student release), the error says why they are missing.
+#[test]
+fn a_workspace_without_slides_says_they_are_the_lecturers() {
+    let dir = Dir::new("release");
+    fs::create_dir_all(dir.0.join("steps")).unwrap();
+    fs::write(dir.0.join("Cargo.toml"), "[workspace]\nmembers = []\n").unwrap();
+    let run = figures(&["--quiet", "--workspace", dir.0.to_str().unwrap()], 2);
+    assert_eq!(run.status.code(), Some(1), "{}", text(&run));
+    let said = text(&run);
+    assert!(said.contains("figures.toml is not there") && said.contains("student release"), "{said}");
+    assert!(!dir.0.join("slides").exists(), "it wrote into the workspace");
+}

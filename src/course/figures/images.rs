@@ -210,8 +210,8 @@ pub fn gi_rays(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
 }
 
 /// The figure's kernel at each maximum path depth of `settings.depths` (1 to 8 by default), as
-/// a strip; each image shows its mean luminance as a share of the deepest one's. One tone map
-/// for all, resolved on the deepest image, so that they compare.
+/// a strip; each image is labelled with the rays its render traced. One tone map for all,
+/// resolved on the deepest image, so that they compare.
 pub fn depth_strip(figure: &Figure, ctx: &Context) -> Result<Canvas, String> {
     let name = figure.kernel()?;
     let entry = entry(figure, name)?;

@@ -330,6 +330,12 @@ pub fn draw(figure: &Figure, ctx: &Context) -> std::result::Result<Canvas, Strin
 pub fn run(args: &FiguresArgs) -> Result<String> {
     let workspace = crate::course::release::given_or_current(args.workspace.as_deref())?;
     let manifest = args.manifest.clone().unwrap_or_else(|| workspace.join("slides").join("figures.toml"));
+    if args.manifest.is_none() && !manifest.is_file() {
+        return Err(Error::input(format!(
+            "{} is not there: the slides and their figures are the lecturer's, and a student release leaves them out",
+            manifest.display()
+        )));
+    }
     let figures = read_manifest(&manifest)?;
     for only in &args.only {
         if !figures.iter().any(|f| &f.name == only) {
