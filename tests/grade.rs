@@ -245,8 +245,9 @@ fn a_group_that_goes_wrong_costs_only_itself_and_says_what_happened() {
     assert!(output.contains("stack overflow"), "{output}");
     assert!(fs::metadata(out.join("logs/step01-add.txt")).unwrap().len() < 200_000, "the log keeps the limit");
 
-    // step 02 asks for more memory than it may have
-    let hog = BETA.replace("step01_alpha::add(x, x)", "std::hint::black_box(vec![1u8; 8 << 30]).len() as u32 + x");
+    // step 02 fills more memory than its group may hold (3 GiB of ones, each page touched: a
+    // process may have 8 GiB of address space, the group 1 GiB of memory)
+    let hog = BETA.replace("step01_alpha::add(x, x)", "std::hint::black_box(vec![1u8; 3 << 30]).len() as u32 + x");
     let sub = submission(&dir, "hog", &[("01-alpha", ALPHA), ("02-beta", &hog)]);
     let o = grade(&course, &sub, &out, &["--memory", "1024", "--no-integrated"]);
     assert!(o.status.success(), "{}", text(&o));
@@ -254,7 +255,7 @@ fn a_group_that_goes_wrong_costs_only_itself_and_says_what_happened() {
     let tests = tests_of(&r);
     assert_eq!(tests["step 02: double: doubles"].0, 0.0);
     let output = &tests["step 02: double: doubles"].3;
-    assert!(output.contains("out of memory (the limit is 1024 MiB)"), "{output}");
+    assert!(output.contains("stopped when its processes held more than 1024 MiB"), "{output}");
     assert_eq!(r["score"], 5.0, "step 01 is untouched: {r:#}");
 }
 

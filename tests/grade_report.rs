@@ -255,6 +255,7 @@ fn graded(dir: &Path) -> Graded {
         per_step: vec![step01, step02, step03],
         integrated: Some(integrated),
         ignored: vec!["steps/01-alpha/tests/add.rs".into(), "notes/<todo>.txt".into()],
+        refused: vec![("steps/01-alpha/src/../Cargo.toml".into(), "a `..` component".into())],
         sandbox: "sandbox: bubblewrap (no network, read-only but a scratch folder)".into(),
         seconds: 12.34,
     }

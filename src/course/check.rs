@@ -358,7 +358,7 @@ impl Runner {
         }
         let mut test = self.cargo();
         test.args(["test", "-p", &step.package, "--locked", "--no-fail-fast", "--", "--color", "never"]);
-        let ran = process::run(test, Limits { wall: Some(self.timeout), output: None });
+        let ran = process::run(test, Limits { wall: Some(self.timeout), output: None, memory: None });
         let timed_out = matches!(ran.ending, Ending::TimedOut(_));
         if progress {
             eprint!("                      \r");

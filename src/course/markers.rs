@@ -259,7 +259,7 @@ pub fn imports_for_solutions(released: &str, solutions: &str) -> Vec<usize> {
 // The lexer: turns the source into the few tokens the scanner needs.
 
 #[derive(Clone, Debug, PartialEq, Eq)]
-enum Tok {
+pub(crate) enum Tok {
     Ident(String),
     /// One punctuation character; `::` and `->` come as `Path` and `Arrow`.
     Punct(u8),
@@ -293,7 +293,7 @@ fn utf8_len(b: u8) -> usize {
     }
 }
 
-fn lex<E>(s: &[u8], emit: &mut impl FnMut(Tok, usize) -> Result<(), E>) -> Result<(), E> {
+pub(crate) fn lex<E>(s: &[u8], emit: &mut impl FnMut(Tok, usize) -> Result<(), E>) -> Result<(), E> {
     let mut i = 0;
     let mut line = 1;
     let mut line_has_code = false;

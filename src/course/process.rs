@@ -16,6 +16,9 @@ pub struct Limits {
     pub wall: Option<Duration>,
     /// Bytes of output kept and allowed; `None` for no limit.
     pub output: Option<usize>,
+    /// Bytes of resident memory the command and every process it started may hold together
+    /// (read from `/proc` every 50 ms); `None` for no limit.
+    pub memory: Option<u64>,
 }
 
 /// How a command ended.
@@ -29,6 +32,8 @@ pub enum Ending {
     TimedOut(Duration),
     /// It printed past [`Limits::output`] and was stopped.
     PrintedTooMuch(usize),
+    /// Its processes together held more than [`Limits::memory`] bytes and were stopped.
+    TooMuchMemory(u64),
     /// It could not be started.
     NotStarted(String),
 }
@@ -50,6 +55,9 @@ impl Ending {
                 format!("stopped after its time limit of {} s (an endless loop?)", limit.as_secs())
             }
             Ending::PrintedTooMuch(limit) => format!("stopped after printing more than {} bytes", limit),
+            Ending::TooMuchMemory(limit) => {
+                format!("stopped when its processes held more than {} MiB of memory", limit >> 20)
+            }
             Ending::NotStarted(why) => format!("could not be started: {why}"),
         }
     }
@@ -119,6 +127,7 @@ pub fn run(mut cmd: Command, limits: Limits) -> Ran {
             kept
         })
     };
+    let mut last_poll = Instant::now();
     let ending = loop {
         match child.try_wait() {
             Ok(Some(status)) => break ended(status),
@@ -138,11 +147,51 @@ pub fn run(mut cmd: Command, limits: Limits) -> Ran {
             stop(&mut child);
             break Ending::TimedOut(wall);
         }
-        std::thread::sleep(Duration::from_millis(20));
+        if let Some(memory) = limits.memory
+            && last_poll.elapsed() >= Duration::from_millis(50)
+        {
+            last_poll = Instant::now();
+            if group_memory(child.id()) > memory {
+                stop(&mut child);
+                break Ending::TooMuchMemory(memory);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(if limits.memory.is_some() { 10 } else { 20 }));
     };
     // a grandchild that left the group could hold the pipe open: do not wait for it forever
     let output = join_within(reading, Duration::from_secs(5)).unwrap_or_default();
     Ran { output: String::from_utf8_lossy(&output).into_owned(), ending, elapsed: started.elapsed() }
+}
+
+/// The resident memory of process `root` and of every process descended from it, in bytes, as
+/// `/proc` tells (0 where there is no `/proc`).
+pub fn group_memory(root: u32) -> u64 {
+    let Ok(entries) = std::fs::read_dir("/proc") else { return 0 };
+    let mut parents: Vec<(u32, u32)> = Vec::new();
+    for entry in entries.flatten() {
+        let Some(pid) = entry.file_name().to_str().and_then(|n| n.parse::<u32>().ok()) else { continue };
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else { continue };
+        // `PID (COMM) STATE PPID ...`: COMM may hold spaces and parentheses, so after the last `)`
+        let Some(ppid) = stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().nth(1)?.parse().ok())
+        else {
+            continue;
+        };
+        parents.push((pid, ppid));
+    }
+    let mut group = vec![root];
+    let mut k = 0;
+    while k < group.len() {
+        let parent = group[k];
+        group.extend(parents.iter().filter(|(_, pp)| *pp == parent).map(|(p, _)| *p));
+        k += 1;
+    }
+    let page = 4096u64;
+    group
+        .iter()
+        .filter_map(|pid| std::fs::read_to_string(format!("/proc/{pid}/statm")).ok())
+        .filter_map(|statm| statm.split_whitespace().nth(1)?.parse::<u64>().ok())
+        .map(|pages| pages * page)
+        .sum()
 }
 
 fn join_within(handle: std::thread::JoinHandle<Vec<u8>>, limit: Duration) -> Option<Vec<u8>> {
@@ -199,7 +248,7 @@ mod tests {
 
     #[test]
     fn an_endless_command_and_its_children_are_stopped_at_the_limit() {
-        let limits = Limits { wall: Some(Duration::from_millis(300)), output: None };
+        let limits = Limits { wall: Some(Duration::from_millis(300)), output: None, memory: None };
         let ran = run(sh("sleep 30 & sleep 30; echo never"), limits);
         assert_eq!(ran.ending, Ending::TimedOut(Duration::from_millis(300)));
         assert!(ran.elapsed < Duration::from_secs(10), "{:?}", ran.elapsed);
@@ -208,10 +257,24 @@ mod tests {
 
     #[test]
     fn printing_past_the_limit_stops_the_command_and_keeps_the_limit() {
-        let limits = Limits { wall: Some(Duration::from_secs(30)), output: Some(10_000) };
+        let limits = Limits { wall: Some(Duration::from_secs(30)), output: Some(10_000), memory: None };
         let ran = run(sh("yes 0123456789"), limits);
         assert_eq!(ran.ending, Ending::PrintedTooMuch(10_000));
         assert_eq!(ran.output.len(), 10_000);
+    }
+
+    #[test]
+    fn memory_held_by_the_group_together_stops_it() {
+        // three shells holding 150 MB each in a variable: 450 MB together, over a limit of
+        // 400 MiB that each alone is well under
+        let limits = Limits { wall: Some(Duration::from_secs(60)), output: None, memory: Some(400 << 20) };
+        let hog = "x=$(head -c 150000000 /dev/zero | tr '\\0' a); sleep 30";
+        let ran = run(sh(&format!("({hog}) & ({hog}) & ({hog}) & wait; echo survived")), limits);
+        assert_eq!(ran.ending, Ending::TooMuchMemory(400 << 20), "{}", ran.output);
+        assert!(ran.elapsed < Duration::from_secs(30), "{:?}", ran.elapsed);
+        // and a group under the limit runs to its end
+        let ran = run(sh("x=$(head -c 50000000 /dev/zero | tr '\\0' a); echo fine"), limits);
+        assert_eq!(ran.ending, Ending::Exited(0));
     }
 
     #[test]

@@ -13,7 +13,10 @@
 //!   group only, and says so. A step that does not compile scores 0, with the compiler's first
 //!   errors; the other steps are still graded.
 //! - The build runs outside the sandbox: it compiles the student's code but runs none of it (a
-//!   submission brings no build script or dependency, only sources).
+//!   submission brings only sources below `src/`: no manifest, build script, proc-macro or
+//!   dependency), and sources that read files at compile time are refused first ([`scan`]).
+//! - Verdicts come from a channel the student's code cannot write ([`verdict`]), never from what
+//!   the test process prints or how it exits.
 //! - The tests are seeded, so the same submission gets the same score every time and at any
 //!   thread count.
 //!
@@ -23,22 +26,25 @@
 //! ([`batch`]); `--gradescope-package` writes Gradescope's autograder bundle ([`package`]).
 
 pub mod batch;
+#[cfg(test)]
+mod harness;
 pub mod package;
 pub mod report;
 pub mod results;
 pub mod rubric;
 pub mod sandbox;
+pub mod scan;
 pub mod submission;
 pub mod tree;
+pub mod verdict;
 
 use std::collections::BTreeMap;
-use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 use crate::course::check::{self, Step};
-use crate::course::process::{self, Ending, Limits};
+use crate::course::process::{self, Limits};
 use crate::course::release::given_or_current;
 use crate::error::{Error, Result};
 use rubric::{CourseTests, Group, Rubric};
@@ -71,13 +77,22 @@ pub struct GradeArgs {
     /// Seconds a test file may run before it is stopped
     #[arg(long, value_name = "SECONDS", default_value_t = 300)]
     pub timeout: u64,
-    /// Address space a test file may use, in MiB
-    #[arg(long, value_name = "MIB", default_value_t = 8192)]
+    /// Memory a test file's processes may hold together (resident), in MiB; past it they are
+    /// stopped
+    #[arg(long, value_name = "MIB", default_value_t = 2048)]
     pub memory: u64,
+    /// Processes and threads a test file may have at once
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub processes: u32,
+    /// Size of a test file's scratch folder (a tmpfs in memory, its /tmp), in MiB; also the
+    /// biggest file it may write
+    #[arg(long, value_name = "MIB", default_value_t = 256)]
+    pub scratch: u64,
     /// Bytes of output a test file may print before it is stopped
     #[arg(long, value_name = "BYTES", default_value_t = 4 << 20)]
     pub max_output: usize,
-    /// Run the student's code without bubblewrap even where it is installed
+    /// Run the student's code without a sandbox, with the grader's rights (without this, grading
+    /// refuses to start where bubblewrap does not work)
     #[arg(long)]
     pub unsandboxed: bool,
     /// Leave out the integrated run (every step the student's own)
@@ -156,6 +171,8 @@ pub struct Graded {
     /// Every step the student's own; `None` with `--no-integrated`.
     pub integrated: Option<Vec<StepResult>>,
     pub ignored: Vec<String>,
+    /// Files of the submission not taken for their name or kind, with why ([`submission`]).
+    pub refused: Vec<(String, String)>,
     pub sandbox: String,
     pub seconds: f64,
 }
@@ -225,7 +242,8 @@ pub struct Setup {
     /// Where the grading trees live.
     pub work: PathBuf,
     pub limits: Limits,
-    pub memory: u64,
+    pub processes: u32,
+    pub scratch: u64,
     pub integrated: bool,
 }
 
@@ -238,7 +256,7 @@ impl Setup {
         let rubric = rubric::read(&rubric_path, &course)?;
         let instructor = Instructor::read(&workspace)?;
         let steps = check::steps(&workspace)?;
-        let (sandbox, sandbox_note) = Sandbox::detect(args.unsandboxed);
+        let (sandbox, sandbox_note) = Sandbox::detect(args.unsandboxed)?;
         let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| workspace.join("target"), PathBuf::from);
         let work = args.work_dir.clone().unwrap_or_else(|| target.join("grade"));
         Ok(Setup {
@@ -253,8 +271,10 @@ impl Setup {
             limits: Limits {
                 wall: Some(Duration::from_secs(args.timeout.max(1))),
                 output: Some(args.max_output.max(1024)),
+                memory: Some(args.memory.max(64) << 20),
             },
-            memory: args.memory.max(64),
+            processes: args.processes.max(8),
+            scratch: args.scratch.max(1),
             integrated: !args.no_integrated,
         })
     }
@@ -264,16 +284,43 @@ impl Setup {
     /// `out`.
     pub fn grade(&self, path: &Path, out: &Path, tree: &Path, prefix: &str) -> Result<Graded> {
         let started = Instant::now();
-        let submission = Submission::read(path)?;
+        let mut submission = Submission::read(path)?;
+        // a step the course does not have is not taken (its files are listed as ignored)
+        let known: Vec<&str> = self.steps.iter().map(|s| s.dir_name.as_str()).collect();
+        let unknown: Vec<String> = submission.steps.keys().filter(|d| !known.contains(&d.as_str())).cloned().collect();
+        for dir in unknown {
+            if let Some(files) = submission.steps.remove(&dir) {
+                submission.ignored.extend(files.keys().map(|f| format!("steps/{dir}/src/{}", submission::slash(f))));
+            }
+        }
+        submission.ignored.sort();
+        // a step whose sources use what a submission may not is neither compiled nor run
+        let mut refused: BTreeMap<String, String> = BTreeMap::new();
+        for (dir, files) in &submission.steps {
+            let found = scan::step(dir, files);
+            if !found.is_empty() {
+                refused.insert(dir.clone(), scan::problem(&found));
+            }
+        }
+        submission.steps.retain(|dir, _| !refused.contains_key(dir));
         let _lock = tree::TreeLock::take(tree)?;
-        let grader = Grader {
+        let job = prefix.rsplit_once('-').and_then(|(_, n)| n.parse::<u32>().ok()).map_or(0, |n| n.saturating_sub(1));
+        let mut grader = Grader {
             prefix: prefix.to_string(),
             tree: tree.to_path_buf(),
             target: self.target.clone(),
             out: out.to_path_buf(),
+            work: tree.with_file_name(format!(
+                "{}.run",
+                tree.file_name().map_or("tree".into(), |n| n.to_string_lossy().into_owned())
+            )),
             sandbox: self.sandbox,
             limits: self.limits,
-            memory: self.memory,
+            processes: self.processes,
+            scratch: self.scratch,
+            job,
+            tests: self.instructor.tests.clone(),
+            students: Vec::new(),
         };
         std::fs::create_dir_all(out).map_err(|e| Error::failed(format!("{}: {e}", out.display())))?;
         let (rubric, instructor, steps) = (&self.rubric, &self.instructor, &self.steps);
@@ -283,28 +330,33 @@ impl Setup {
                 submission.steps.get(&step.dir_name).map(|src| (step.dir_name.as_str(), src)).into_iter().collect();
             let files = instructor.tree_files(&mine, prefix)?;
             let submitted = !mine.is_empty();
-            per_step.push(grader.step(step, rubric, &files, submitted, "")?);
+            let blocked = refused.get(&step.dir_name).map(String::as_str);
+            grader.students = mine.keys().map(|d| d.to_string()).collect();
+            per_step.push(grader.step(step, rubric, &files, submitted, blocked, "")?);
         }
         let integrated = if self.integrated {
             let mine: BTreeMap<&str, &BTreeMap<PathBuf, Vec<u8>>> =
                 submission.steps.iter().map(|(dir, src)| (dir.as_str(), src)).collect();
             let files = instructor.tree_files(&mine, prefix)?;
+            grader.students = mine.keys().map(|d| d.to_string()).collect();
             let mut run = Vec::new();
             for step in steps {
                 let submitted = mine.contains_key(step.dir_name.as_str());
-                run.push(grader.step(step, rubric, &files, submitted, "integrated-")?);
+                let blocked = refused.get(&step.dir_name).map(String::as_str);
+                run.push(grader.step(step, rubric, &files, submitted, blocked, "integrated-")?);
             }
             Some(run)
         } else {
             None
         };
-        let _ = std::fs::remove_dir_all(out.join(".scratch"));
+        let _ = std::fs::remove_dir_all(&grader.work);
         Ok(Graded {
             submission: path.to_path_buf(),
             rubric: rubric.clone(),
             per_step,
             integrated,
             ignored: submission.ignored,
+            refused: submission.refused,
             sandbox: self.sandbox_note.clone(),
             seconds: started.elapsed().as_secs_f64(),
         })
@@ -320,9 +372,19 @@ struct Grader {
     /// Cargo's target directory.
     target: PathBuf,
     out: PathBuf,
+    /// Where the verdict channels and, unsandboxed, the scratch folders go: beside the tree,
+    /// never inside `out`.
+    work: PathBuf,
     sandbox: Sandbox,
     limits: Limits,
-    memory: u64,
+    processes: u32,
+    scratch: u64,
+    /// The grading job (its own uid in the sandbox).
+    job: u32,
+    /// Per step directory, per test target, its tests ([`Instructor::tests`]).
+    tests: BTreeMap<String, BTreeMap<String, Vec<String>>>,
+    /// The steps whose sources in the tree are the student's.
+    students: Vec<String>,
 }
 
 impl Grader {
@@ -333,6 +395,7 @@ impl Grader {
         rubric: &Rubric,
         files: &BTreeMap<PathBuf, Vec<u8>>,
         submitted: bool,
+        blocked: Option<&str>,
         prefix: &str,
     ) -> Result<StepResult> {
         let groups: Vec<&Group> = rubric.groups.iter().filter(|g| g.step == step.number).collect();
@@ -348,6 +411,10 @@ impl Grader {
             result.groups = groups.iter().map(|g| unrun(g, &problem)).collect();
             result.problem = Some(problem);
         };
+        if let Some(problem) = blocked {
+            fail_all(&mut result, problem.to_string());
+            return Ok(result);
+        }
         if !submitted {
             fail_all(&mut result, format!("not submitted: the submission has no steps/{}/src/", step.dir_name));
             return Ok(result);
@@ -367,9 +434,10 @@ impl Grader {
         for group in groups {
             let target = if group.hidden_test { tree::grading_target(&group.file) } else { group.file.clone() };
             let log = self.out.join("logs").join(format!("{prefix}step{:02}-{target}.txt", step.number));
-            let result_of = match executables.get(&target) {
-                Some(exe) => self.run_group(step, group, exe, &log, prefix),
-                None => unrun(group, &format!("no test target {target} was built")),
+            let names = self.tests.get(&step.dir_name).and_then(|t| t.get(&target));
+            let result_of = match (executables.get(&target), names) {
+                (Some(exe), Some(names)) => self.run_group(step, group, exe, names, &log, prefix),
+                _ => unrun(group, &format!("no test target {target} was built")),
             };
             result.groups.push(result_of);
         }
@@ -387,6 +455,71 @@ impl Grader {
         text
     }
 
+    /// A compiler error as the student may see it: rendered, if every file it quotes is the
+    /// student's own or public (the step's sources from the submission, the public tests,
+    /// trax-sim, testkit, the toolchain's and the registry's crates); otherwise only where it is
+    /// in the student's files, since its text would show a hidden grading test or a reference
+    /// solution.
+    fn shown_error(&self, message: &serde_json::Value) -> String {
+        fn files(message: &serde_json::Value, into: &mut Vec<(String, u64, bool)>) {
+            for span in message["spans"].as_array().into_iter().flatten() {
+                if let Some(file) = span["file_name"].as_str() {
+                    let line = span["line_start"].as_u64().unwrap_or(0);
+                    into.push((file.to_string(), line, span["is_primary"].as_bool().unwrap_or(false)));
+                }
+                // a span from a macro's expansion quotes the macro's definition too
+                if !span["expansion"].is_null() {
+                    files(
+                        &serde_json::json!({ "spans": [span["expansion"]["span"], span["expansion"]["def_site_span"]] }),
+                        into,
+                    );
+                }
+            }
+            for child in message["children"].as_array().into_iter().flatten() {
+                files(child, into);
+            }
+        }
+        let mut quoted = Vec::new();
+        files(message, &mut quoted);
+        let text = message["message"].as_str().unwrap_or("an error");
+        if quoted.iter().all(|(file, _, _)| self.is_public(file)) {
+            return message["rendered"].as_str().unwrap_or(text).trim_end().to_string();
+        }
+        let mine: Vec<String> = quoted
+            .iter()
+            .filter(|(file, _, primary)| *primary && self.is_public(file) && !file.starts_with('/'))
+            .map(|(file, line, _)| format!("{}:{line}", self.clean(&format!("{}/{file}", self.tree.display()))))
+            .collect();
+        let at = if mine.is_empty() {
+            "in code the grader keeps hidden".to_string()
+        } else {
+            format!("at {}", mine.join(", "))
+        };
+        format!(
+            "error {at}: the step does not compile with a hidden grading test or another step's reference (the \
+             compiler's text is not shown: it quotes the grader's files); check that every public function keeps \
+             the name and signature the release gave it"
+        )
+    }
+
+    /// Whether a file the compiler names (relative to the tree, or absolute) may be shown to the
+    /// student.
+    fn is_public(&self, file: &str) -> bool {
+        let path = Path::new(file);
+        if path.is_absolute() {
+            // the toolchain's library and the registry's crates; never the tree itself
+            return !path.starts_with(&self.tree);
+        }
+        let Ok(rel) = path.strip_prefix(&self.prefix) else { return false };
+        let parts: Vec<&str> = rel.components().filter_map(|c| c.as_os_str().to_str()).collect();
+        match parts.as_slice() {
+            ["trax-sim" | "testkit", ..] => true,
+            ["steps", step, "src", ..] => self.students.iter().any(|s| s == step),
+            ["steps", _, "tests", file, ..] => !file.starts_with("grading_"),
+            _ => false,
+        }
+    }
+
     /// `cargo test -p PACKAGE --no-run` in the tree: the test targets' executables by name, or
     /// the compiler's first errors.
     fn build(&self, package: &str) -> std::result::Result<BTreeMap<String, PathBuf>, String> {
@@ -396,7 +529,8 @@ impl Grader {
             .args(["test", "-p", package, "--no-run", "--locked", "--offline", "--message-format", "json"])
             .env("CARGO_TARGET_DIR", &self.target)
             .env("CARGO_TERM_COLOR", "never");
-        let ran = process::run(cmd, Limits { wall: Some(Duration::from_secs(1800)), output: Some(256 << 20) });
+        let ran =
+            process::run(cmd, Limits { wall: Some(Duration::from_secs(1800)), output: Some(256 << 20), memory: None });
         let mut executables = BTreeMap::new();
         let mut errors = Vec::new();
         for line in ran.output.lines() {
@@ -412,9 +546,7 @@ impl Grader {
                     }
                 }
                 Some("compiler-message") if message["message"]["level"] == "error" => {
-                    if let Some(rendered) = message["message"]["rendered"].as_str() {
-                        errors.push(rendered.trim_end().to_string());
-                    }
+                    errors.push(self.shown_error(&message["message"]));
                 }
                 _ => {}
             }
@@ -429,50 +561,77 @@ impl Grader {
         Err(errors.into_iter().take(3).collect::<Vec<_>>().join("\n\n"))
     }
 
-    /// Runs one test file in the sandbox: lists its tests, runs them, scores them.
-    fn run_group(&self, step: &Step, group: &Group, exe: &Path, log: &Path, prefix: &str) -> GroupResult {
+    /// Runs one test file in the sandbox and scores its tests (`names`, from the course's
+    /// file) by the verdicts on the channel alone.
+    fn run_group(
+        &self,
+        step: &Step,
+        group: &Group,
+        exe: &Path,
+        names: &[String],
+        log: &Path,
+        prefix: &str,
+    ) -> GroupResult {
         let started = Instant::now();
         let target = exe.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let scratch = self.out.join(".scratch").join(format!("{prefix}step{:02}-{}", step.number, group.file));
-        let _ = std::fs::remove_dir_all(&scratch);
-        let _ = std::fs::create_dir_all(scratch.join("images"));
-        let images_dir = scratch.join("images");
-        let env: Vec<(&str, &OsStr)> = vec![
-            ("RUST_BACKTRACE", OsStr::new("0")),
-            ("TRAX_IMAGE_CHECK_DIR", images_dir.as_os_str()),
-            ("RUST_TEST_THREADS", OsStr::new("2")),
-        ];
-        let keep = [self.target.as_path(), self.tree.as_path()];
+        let label = format!("{prefix}step{:02}-{}", step.number, group.file);
         let mut group_result =
             GroupResult { group: group.clone(), tests: Vec::new(), problem: None, images: Vec::new(), seconds: 0.0 };
-
-        let listed = process::run(
-            self.sandbox.command(exe, &["--list", "--format", "terse"], &scratch, &keep, self.memory, &env),
-            self.limits,
-        );
-        let names: Vec<String> =
-            listed.output.lines().filter_map(|l| l.strip_suffix(": test")).map(str::to_string).collect();
-        if !listed.success() || names.is_empty() {
-            let why = if listed.success() { "it holds no tests".to_string() } else { listed.ending.describe() };
-            let mut r = unrun(group, &format!("the test file could not be listed: {why}"));
+        if names.is_empty() {
+            let mut r = unrun(group, "the test file holds no tests");
             r.seconds = started.elapsed().as_secs_f64();
             return r;
         }
-
-        let ran = process::run(
-            self.sandbox.command(exe, &["--color", "never"], &scratch, &keep, self.memory, &env),
-            self.limits,
-        );
+        let channel = match verdict::Channel::open(&self.work.join(format!("verdict-{label}"))) {
+            Ok(channel) => channel,
+            Err(e) => return unrun(group, &format!("the grader could not open the verdict channel: {}", e.message)),
+        };
+        let host_scratch = self.work.join(format!("scratch-{label}"));
+        let _ = std::fs::remove_dir_all(&host_scratch);
+        if self.sandbox == Sandbox::None {
+            let _ = std::fs::create_dir_all(&host_scratch);
+        }
+        let inside = self.sandbox.scratch_path(&host_scratch);
+        let course = self.tree.join(&self.prefix);
+        let mut data = vec![course.join("scenes"), course.join("configs")];
+        for entry in std::fs::read_dir(course.join("steps")).into_iter().flatten().flatten() {
+            data.push(entry.path().join("references"));
+        }
+        let run = sandbox::Contained {
+            program: exe,
+            args: Vec::new(),
+            data,
+            verdict: Some(channel.dir()),
+            job: self.job,
+            memory_mb: ADDRESS_SPACE_MB,
+            processes: self.processes,
+            file_mb: self.scratch,
+            scratch_mb: self.scratch,
+            host_scratch: &host_scratch,
+            env: vec![
+                ("RUST_BACKTRACE", "0".into()),
+                ("RUST_TEST_THREADS", "2".into()),
+                ("RAYON_NUM_THREADS", "2".into()),
+                ("TRAX_VERDICTS", self.sandbox.verdict_path(channel.dir()).into()),
+                ("TRAX_IMAGE_CHECK_DIR", inside.join("images").into()),
+                ("CARGO_MANIFEST_DIR", course.join("steps").join(&step.dir_name).into()),
+            ],
+        };
+        let ran = process::run(self.sandbox.command(&run), self.limits);
+        let (records, clean) = channel.finish();
+        let _ = std::fs::remove_dir_all(&host_scratch);
         let _ = std::fs::create_dir_all(log.parent().unwrap_or(Path::new(".")));
         let _ = std::fs::write(log, format!("{target}: {}\n\n{}", ran.ending.describe(), ran.output));
-        let parsed = check::parse_tests(&format!("     Running tests/{}.rs ({target})\n{}", group.file, ran.output));
-        let finished_badly = !matches!(ran.ending, Ending::Exited(0) | Ending::Exited(101));
-        if finished_badly {
+        let verdicts = verdict::verdicts(&records);
+        let finished = records.last() == Some(&verdict::Record::Done) && clean;
+        if !finished {
             let mut problem = ran.ending.describe();
             if ran.output.contains("has overflowed its stack") {
                 problem = format!("a stack overflow (endless recursion?): {problem}");
             } else if ran.output.contains("memory allocation of") {
-                problem = format!("out of memory (the limit is {} MiB): {problem}", self.memory);
+                problem = format!("out of memory (a process may have {ADDRESS_SPACE_MB} MiB): {problem}");
+            } else if !records.contains(&verdict::Record::Hello) {
+                problem = format!("it never reached the grader's harness: {problem}");
             }
             group_result.problem = Some(problem);
         }
@@ -488,26 +647,26 @@ impl Grader {
         }
         let scored = names.iter().filter(|n| !group.unscored.contains(n)).count();
         let each = if scored == 0 { 0.0 } else { group.points / scored as f64 };
-        for name in &names {
+        for name in names {
             let each = if group.unscored.contains(name) { 0.0 } else { each };
-            let key = format!("{}::{name}", group.file);
-            let passed = parsed.passed.contains(&key);
-            let output = if passed {
-                String::new()
-            } else if let Some((_, out)) = parsed.failed.iter().find(|(n, _)| *n == key) {
-                let said = self.clean(&match check::todo_in(out, &self.tree) {
-                    Some(todo) => check::describe_todo(&todo),
-                    None => check::failure_message(out),
-                });
-                match &group_result.problem {
-                    Some(problem) => format!("the test file was {problem}\n{}", shorten(&said)),
-                    None => shorten(&said),
+            let verdict = verdicts.get(name);
+            let passed = verdict == Some(&Ok(()));
+            let output = match verdict {
+                Some(Ok(())) => String::new(),
+                Some(Err(said)) => {
+                    let said = self.clean(&match check::todo_in(said, &self.tree) {
+                        Some(todo) => check::describe_todo(&todo),
+                        None => check::failure_message(said),
+                    });
+                    match &group_result.problem {
+                        Some(problem) => format!("the test file was {problem}\n{}", shorten(&said)),
+                        None => shorten(&said),
+                    }
                 }
-            } else {
-                format!(
+                None => format!(
                     "did not finish: the test file was {}",
                     group_result.problem.as_deref().unwrap_or("ended early")
-                )
+                ),
             };
             group_result.tests.push(TestResult {
                 name: test_name(step.number, &group.file, name),
@@ -517,37 +676,45 @@ impl Grader {
                 output,
             });
         }
-        group_result.images = self.keep_images(&images_dir, &format!("{prefix}step{:02}-{}", step.number, group.file));
-        let _ = std::fs::remove_dir_all(&scratch);
+        group_result.images = self.keep_images(&records, &label);
         group_result.seconds = started.elapsed().as_secs_f64();
         group_result
     }
 
-    /// Copies the PNGs the image checks wrote under `DIR/images/NAME/`.
-    fn keep_images(&self, from: &Path, name: &str) -> Vec<PathBuf> {
+    /// Writes the PNGs the harness handed in under `DIR/images/NAME/`: each at a plain path,
+    /// a PNG by its first bytes, at most [`MAX_IMAGE`] bytes, at most [`MAX_IMAGES`] of them.
+    fn keep_images(&self, records: &[verdict::Record], name: &str) -> Vec<PathBuf> {
+        let dir = self.out.join("images").join(name);
+        let _ = std::fs::remove_dir_all(&dir);
         let mut kept = Vec::new();
-        let mut stack = vec![from.to_path_buf()];
-        while let Some(dir) = stack.pop() {
-            for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
-                let path = entry.path();
-                if path.is_dir() {
-                    stack.push(path);
-                } else if path.extension().is_some_and(|e| e == "png")
-                    && let Ok(rel) = path.strip_prefix(from)
-                {
-                    let to = self.out.join("images").join(name).join(rel);
-                    if to.parent().is_some_and(|p| std::fs::create_dir_all(p).is_ok())
-                        && std::fs::copy(&path, &to).is_ok()
-                    {
-                        kept.push(to);
-                    }
-                }
+        for record in records {
+            let verdict::Record::Image(rel, bytes) = record else { continue };
+            let rel = Path::new(rel);
+            if kept.len() >= MAX_IMAGES
+                || !submission::is_plain(rel)
+                || rel.extension().is_none_or(|e| e != "png")
+                || !bytes.starts_with(b"\x89PNG\r\n\x1a\n")
+                || bytes.len() > MAX_IMAGE
+            {
+                continue;
+            }
+            let to = dir.join(rel);
+            if to.parent().is_some_and(|p| std::fs::create_dir_all(p).is_ok()) && std::fs::write(&to, bytes).is_ok() {
+                kept.push(to);
             }
         }
         kept.sort();
+        kept.dedup();
         kept
     }
 }
+
+/// The address space one process of a test may have, MiB (the memory of the group together is
+/// [`GradeArgs::memory`]).
+const ADDRESS_SPACE_MB: u64 = 8192;
+/// The biggest PNG kept in the report, and how many a test file may leave there.
+const MAX_IMAGE: usize = 4 << 20;
+const MAX_IMAGES: usize = 48;
 
 /// At most 40 lines and 4000 characters of a failure's message, for the report.
 fn shorten(message: &str) -> String {

@@ -257,6 +257,17 @@ fn notes(out: &mut String, graded: &Graded) {
         }
         out.push_str("</ul>\n");
     }
+    if !graded.refused.is_empty() {
+        let _ = writeln!(
+            out,
+            "<p><strong class=\"problem\">Refused files</strong> ({}; not taken for their name or kind):</p>\n<ul class=\"files\">",
+            graded.refused.len()
+        );
+        for (file, why) in &graded.refused {
+            let _ = writeln!(out, "<li><code>{}</code>: {}</li>", escape(file), escape(why));
+        }
+        out.push_str("</ul>\n");
+    }
 }
 
 /// One run of one step: its problem, then each test file.

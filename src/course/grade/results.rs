@@ -135,6 +135,12 @@ fn overview(graded: &Graded) -> String {
             let _ = writeln!(out, "  and {} more", graded.ignored.len() - 20);
         }
     }
+    for (file, why) in graded.refused.iter().take(20) {
+        let _ = writeln!(out, "refused: {file}: {why}");
+    }
+    if graded.refused.len() > 20 {
+        let _ = writeln!(out, "  and {} more refused", graded.refused.len() - 20);
+    }
     for step in &graded.per_step {
         if let Some(p) = &step.problem
             && p.contains('\n')

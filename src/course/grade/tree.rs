@@ -11,6 +11,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+use super::submission::is_plain;
+use super::verdict;
 use crate::error::{Error, Result};
 
 /// What the test target of a hidden grading test file is called.
@@ -24,6 +26,13 @@ pub struct Instructor {
     pub root: PathBuf,
     /// Every file, relative to the root (`target/` and `.git/` aside).
     pub files: BTreeMap<PathBuf, Vec<u8>>,
+    /// What a grading tree holds instead of, or beside, the workspace's files: every step's test
+    /// files made into ones the grader's harness runs (the hidden ones copied in as
+    /// `tests/grading_NAME.rs`), and the steps' manifests naming exactly those test targets
+    /// ([`verdict`]).
+    pub graded: BTreeMap<PathBuf, Vec<u8>>,
+    /// Per step directory, per test target, the names of its tests.
+    pub tests: BTreeMap<String, BTreeMap<String, Vec<String>>>,
 }
 
 impl Instructor {
@@ -48,7 +57,36 @@ impl Instructor {
                 }
             }
         }
-        Ok(Instructor { root: root.to_path_buf(), files })
+        Instructor::new(root, files)
+    }
+
+    /// The workspace at `root` holding `files`, its test files made ready for grading.
+    pub fn new(root: &Path, files: BTreeMap<PathBuf, Vec<u8>>) -> Result<Instructor> {
+        let mut graded = BTreeMap::new();
+        let mut tests: BTreeMap<String, BTreeMap<String, Vec<String>>> = BTreeMap::new();
+        for (path, bytes) in &files {
+            let (step, target) = match (test_file(path), grading_file(path)) {
+                (Some((step, name)), _) => (step, name.to_string()),
+                (_, Some((step, name))) => (step, grading_target(name)),
+                _ => continue,
+            };
+            let shown = root.join(path).display().to_string();
+            let text = std::str::from_utf8(bytes).map_err(|_| Error::input(format!("{shown}: not UTF-8")))?;
+            let (text, names) = verdict::test_file(&shown, text)?;
+            graded.insert(Path::new("steps").join(step).join("tests").join(format!("{target}.rs")), text.into_bytes());
+            tests.entry(step.to_string()).or_default().insert(target, names);
+        }
+        for (step, targets) in &tests {
+            let path = Path::new("steps").join(step).join("Cargo.toml");
+            let shown = root.join(&path).display().to_string();
+            let Some(bytes) = files.get(&path) else {
+                return Err(Error::input(format!("{shown}: missing (the step has tests)")));
+            };
+            let names: Vec<String> = targets.keys().cloned().collect();
+            let manifest = verdict::manifest(&shown, &String::from_utf8_lossy(bytes), &names)?;
+            graded.insert(path, manifest.into_bytes());
+        }
+        Ok(Instructor { root: root.to_path_buf(), files, graded, tests })
     }
 
     /// The files of the grading tree: the workspace under the folder `prefix` of the tree, with
@@ -89,13 +127,26 @@ impl Instructor {
                 continue;
             }
             files.insert(under(path), bytes.clone());
-            if let Some((step, file)) = grading_file(path) {
-                let target = Path::new("steps").join(step).join("tests").join(format!("{}.rs", grading_target(file)));
-                files.insert(under(&target), bytes.clone());
-            }
+        }
+        for (path, bytes) in &self.graded {
+            files.insert(under(path), bytes.clone());
         }
         for (step, sources) in students {
+            // where the tree is written, not only where the submission is read: a student's file
+            // lands in `steps/STEP/src/` of a step the course has, or nowhere
+            let manifest = Path::new("steps").join(step).join("Cargo.toml");
+            if !is_plain(Path::new(step)) || step.contains('/') || !self.files.contains_key(&manifest) {
+                return Err(Error::failed(format!(
+                    "refusing to write a submission's step `{step}`: the course has no such step"
+                )));
+            }
             for (below, bytes) in *sources {
+                if !is_plain(below) {
+                    return Err(Error::failed(format!(
+                        "refusing to write `{}` of step {step}: it is not a plain path below src/",
+                        below.display()
+                    )));
+                }
                 files.insert(under(&Path::new("steps").join(step).join("src").join(below)), bytes.clone());
             }
         }
@@ -169,6 +220,15 @@ fn step_src(path: &Path) -> Option<&str> {
     (parts.next()?.as_os_str() == "src").then_some(step)
 }
 
+/// `(step, NAME)` of a test file `steps/STEP/tests/NAME.rs` (a test target of its own).
+fn test_file(path: &Path) -> Option<(&str, &str)> {
+    let parts: Vec<&str> = path.components().map(|c| c.as_os_str().to_str()).collect::<Option<_>>()?;
+    match parts.as_slice() {
+        ["steps", step, "tests", file] => Some((step, file.strip_suffix(".rs")?)),
+        _ => None,
+    }
+}
+
 /// `(step, NAME)` of `steps/STEP/grading/NAME.rs`.
 fn grading_file(path: &Path) -> Option<(&str, &str)> {
     let parts: Vec<&str> = path.components().map(|c| c.as_os_str().to_str()).collect::<Option<_>>()?;
@@ -232,6 +292,12 @@ impl Drop for TreeLock {
 pub fn sync(dir: &Path, files: &BTreeMap<PathBuf, Vec<u8>>) -> Result<Vec<PathBuf>> {
     let io = |p: &Path, e: std::io::Error| Error::failed(format!("{}: {e}", p.display()));
     let mut written = Vec::new();
+    if let Some(bad) = files.keys().find(|rel| !is_plain(rel)) {
+        return Err(Error::failed(format!(
+            "refusing to write `{}`: not a plain path inside the grading tree",
+            bad.display()
+        )));
+    }
     for (rel, bytes) in files {
         let path = dir.join(rel);
         if std::fs::read(&path).is_ok_and(|old| old == *bytes) {
@@ -266,25 +332,61 @@ mod tests {
 
     #[test]
     fn sources_are_replaced_and_grading_tests_copied_in() {
-        let mut instructor = Instructor { root: PathBuf::new(), files: BTreeMap::new() };
+        let mut files = BTreeMap::new();
         for (p, b) in [
             ("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\n"),
+            ("steps/01-a/Cargo.toml", "[package]\nname = \"a\"\n"),
             ("steps/01-a/src/lib.rs", "reference 1"),
             ("steps/01-a/src/old.rs", "reference only"),
-            ("steps/01-a/tests/t.rs", "public"),
-            ("steps/01-a/grading/edges.rs", "hidden"),
+            ("steps/01-a/tests/t.rs", "#[test]\nfn public() {}\n"),
+            ("steps/01-a/grading/edges.rs", "#[test]\nfn hidden() {}\n"),
             ("steps/02-b/src/lib.rs", "reference 2"),
         ] {
-            instructor.files.insert(p.into(), b.as_bytes().to_vec());
+            files.insert(PathBuf::from(p), b.as_bytes().to_vec());
         }
+        let instructor = Instructor::new(Path::new("/course"), files).unwrap();
         let student: BTreeMap<PathBuf, Vec<u8>> = [(PathBuf::from("lib.rs"), b"student 1".to_vec())].into();
         let files = instructor.tree_files(&[("01-a", &student)].into(), "c").unwrap();
         let text = |p: &str| files.get(Path::new(p)).map(|b| String::from_utf8_lossy(b).into_owned());
         assert_eq!(text("c/steps/01-a/src/lib.rs").as_deref(), Some("student 1"));
         assert_eq!(text("c/steps/01-a/src/old.rs"), None, "the reference's other files go with it");
         assert_eq!(text("c/steps/02-b/src/lib.rs").as_deref(), Some("reference 2"));
-        assert_eq!(text("c/steps/01-a/tests/grading_edges.rs").as_deref(), Some("hidden"));
-        assert_eq!(text("c/steps/01-a/grading/edges.rs").as_deref(), Some("hidden"));
+        let hidden = text("c/steps/01-a/tests/grading_edges.rs").unwrap();
+        assert!(hidden.starts_with("\nfn hidden() {}") && hidden.contains("(\"hidden\", hidden as fn())"), "{hidden}");
+        assert!(text("c/steps/01-a/tests/t.rs").unwrap().contains("(\"public\", public as fn())"));
+        assert_eq!(instructor.tests["01-a"]["grading_edges"], ["hidden"]);
+        assert_eq!(instructor.tests["01-a"]["t"], ["public"]);
+        // the step's test targets are those two, each with the grader's harness
+        let manifest: toml::Table = toml::from_str(&text("c/steps/01-a/Cargo.toml").unwrap()).unwrap();
+        assert_eq!(manifest["package"]["autotests"].as_bool(), Some(false));
+        let targets: Vec<(&str, bool)> = manifest["test"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| (t["name"].as_str().unwrap(), t["harness"].as_bool().unwrap()))
+            .collect();
+        assert_eq!(targets, [("grading_edges", false), ("t", false)]);
+    }
+
+    #[test]
+    fn nothing_of_a_submission_is_written_outside_its_steps_src() {
+        let files =
+            [("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\n"), ("steps/01-a/Cargo.toml", "[package]\n")]
+                .map(|(p, b)| (PathBuf::from(p), b.as_bytes().to_vec()));
+        let instructor = Instructor::new(Path::new("/course"), files.into()).unwrap();
+        let climbing: BTreeMap<PathBuf, Vec<u8>> = [(PathBuf::from("../Cargo.toml"), b"x".to_vec())].into();
+        let e = instructor.tree_files(&[("01-a", &climbing)].into(), "c").unwrap_err().message;
+        assert!(e.contains("not a plain path below src/"), "{e}");
+        let fine: BTreeMap<PathBuf, Vec<u8>> = [(PathBuf::from("lib.rs"), b"x".to_vec())].into();
+        for step in ["99-not-a-step", "..", "01-a/../01-a"] {
+            let e = instructor.tree_files(&[(step, &fine)].into(), "c").unwrap_err().message;
+            assert!(e.contains("no such step"), "{step}: {e}");
+        }
+        let dir = std::env::temp_dir().join(format!("trax-tree-plain-{}", std::process::id()));
+        let files: BTreeMap<PathBuf, Vec<u8>> = [(PathBuf::from("a/../../escaped"), b"x".to_vec())].into();
+        assert!(sync(&dir, &files).unwrap_err().message.contains("not a plain path"));
+        assert!(!dir.join("../escaped").exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
