@@ -5,143 +5,14 @@
 //! a write outside the scratch folder. The steps have no dependencies outside the workspace, so
 //! each builds in about a second.
 
-use std::collections::BTreeMap;
+mod small_course;
+
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
+use std::process::Command;
 
 use serde_json::Value;
-
-/// A temporary folder, removed when the test passes.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(name: &str) -> Dir {
-        let path = std::env::temp_dir().join(format!("trax-grade-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        Dir(path)
-    }
-
-    fn write(&self, rel: &str, text: &str) {
-        let path = self.0.join(rel);
-        fs::create_dir_all(path.parent().unwrap()).unwrap();
-        fs::write(path, text).unwrap();
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-const ALPHA: &str = "//! Step 01: adding (slides 1-2).\n\n/// Adds.\npub fn add(a: u32, b: u32) -> u32 {\n    // BEGIN SOLUTION\n    a + b\n    // END SOLUTION\n}\n";
-const BETA: &str = "//! Step 02: doubling (slide 3).\n\n/// Doubles, with step 01's `add`.\npub fn double(x: u32) -> u32 {\n    // BEGIN SOLUTION\n    step01_alpha::add(x, x)\n    // END SOLUTION\n}\n";
-
-/// The course: step 01 (`add`, a public test file of two tests and a hidden one) and step 02
-/// (`double`, built on step 01's `add`; one public test file).
-fn course(dir: &Dir) -> PathBuf {
-    let root = dir.0.join("course");
-    let w = |rel: &str, text: &str| {
-        let path = root.join(rel);
-        fs::create_dir_all(path.parent().unwrap()).unwrap();
-        fs::write(path, text).unwrap();
-    };
-    w("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\nresolver = \"3\"\n");
-    w(
-        "steps/01-alpha/Cargo.toml",
-        "[package]\nname = \"step01-alpha\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n",
-    );
-    w("steps/01-alpha/src/lib.rs", ALPHA);
-    w(
-        "steps/01-alpha/tests/add.rs",
-        "#[test]\nfn adds_small_numbers() {\n    assert_eq!(step01_alpha::add(2, 3), 5, \"add(2, 3)\");\n}\n\n#[test]\nfn adds_zero() {\n    assert_eq!(step01_alpha::add(0, 7), 7, \"add(0, 7)\");\n}\n",
-    );
-    w(
-        "steps/01-alpha/grading/big.rs",
-        "#[test]\nfn adds_big_numbers() {\n    assert_eq!(step01_alpha::add(1 << 30, 1 << 30), 1 << 31);\n}\n",
-    );
-    w(
-        "steps/02-beta/Cargo.toml",
-        "[package]\nname = \"step02-beta\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n\n[dependencies]\nstep01-alpha = { path = \"../01-alpha\" }\n",
-    );
-    w("steps/02-beta/src/lib.rs", BETA);
-    w(
-        "steps/02-beta/tests/double.rs",
-        "#[test]\nfn doubles() {\n    assert_eq!(step02_beta::double(21), 42, \"double(21)\");\n}\n",
-    );
-    w(
-        "grading/rubric.toml",
-        "integrated = \"report\"\n\n[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\n\n[[group]]\nstep = 1\nfile = \"big\"\npoints = 1\nvisibility = \"after_due_date\"\n\n[[group]]\nstep = 2\nfile = \"double\"\npoints = 5\n",
-    );
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let lock = Command::new(cargo).args(["generate-lockfile", "--offline"]).current_dir(&root).output().unwrap();
-    assert!(lock.status.success(), "{}", String::from_utf8_lossy(&lock.stderr));
-    root
-}
-
-/// A submission with these step sources (directory name to `lib.rs`), plus a file outside
-/// `src/` that must be ignored.
-fn submission(dir: &Dir, name: &str, steps: &[(&str, &str)]) -> PathBuf {
-    let root = dir.0.join(name);
-    for (step, lib) in steps {
-        let path = root.join("steps").join(step).join("src/lib.rs");
-        fs::create_dir_all(path.parent().unwrap()).unwrap();
-        fs::write(path, lib).unwrap();
-    }
-    let tampered = root.join("steps/01-alpha/tests/add.rs");
-    fs::create_dir_all(tampered.parent().unwrap()).unwrap();
-    fs::write(tampered, "#[test]\nfn adds_small_numbers() {}\n").unwrap();
-    root
-}
-
-fn grade(course: &Path, submission: &Path, out: &Path, extra: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trax"))
-        .arg("grade")
-        .arg(submission)
-        .arg("--out")
-        .arg(out)
-        .arg("--workspace")
-        .arg(course)
-        .arg("--work-dir")
-        .arg(course.join("target/grade"))
-        .args(extra)
-        .env("CARGO_TARGET_DIR", course.join("target"))
-        .output()
-        .unwrap()
-}
-
-fn results(out: &Path) -> Value {
-    serde_json::from_slice(&fs::read(out.join("results.json")).unwrap()).unwrap()
-}
-
-/// Test name to (score, max_score, status, output, visibility).
-fn tests_of(results: &Value) -> BTreeMap<String, (f64, f64, String, String, String)> {
-    results["tests"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| {
-            (
-                t["name"].as_str().unwrap().to_string(),
-                (
-                    t["score"].as_f64().unwrap(),
-                    t["max_score"].as_f64().unwrap(),
-                    t["status"].as_str().unwrap().to_string(),
-                    t["output"].as_str().unwrap().to_string(),
-                    t["visibility"].as_str().unwrap().to_string(),
-                ),
-            )
-        })
-        .collect()
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
+use small_course::*;
 
 #[test]
 fn the_reference_scores_full_marks_the_same_every_time_with_gradescopes_fields() {

@@ -46,10 +46,12 @@ impl Ending {
     /// What happened, for a report: "exit status 101", "stopped after 300 s", ...
     pub fn describe(&self) -> String {
         match self {
-            Ending::Exited(code) => format!("exit status {code}"),
+            Ending::Exited(code) if *code <= 128 || *code >= 160 => format!("exit status {code}"),
             Ending::Signalled(6) => "aborted (signal 6: a stack overflow, or a panic while panicking)".into(),
             Ending::Signalled(9) => "killed (signal 9: out of memory, or stopped from outside)".into(),
             Ending::Signalled(11) => "crashed (signal 11: a segmentation fault)".into(),
+            Ending::Signalled(25) => "stopped (signal 25: it wrote a file past its size limit)".into(),
+            Ending::Exited(code) => format!("exit status {code} (from the sandbox: signal {} ended it)", code - 128),
             Ending::Signalled(s) => format!("ended by signal {s}"),
             Ending::TimedOut(limit) => {
                 format!("stopped after its time limit of {} s (an endless loop?)", limit.as_secs())

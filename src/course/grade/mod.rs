@@ -605,7 +605,9 @@ impl Grader {
             job: self.job,
             memory_mb: ADDRESS_SPACE_MB,
             processes: self.processes,
-            file_mb: self.scratch,
+            // the scratch tmpfs fills first (a write the code sees fail); the file limit is
+            // for a place to write that should not be there
+            file_mb: self.scratch + 16,
             scratch_mb: self.scratch,
             host_scratch: &host_scratch,
             env: vec![
