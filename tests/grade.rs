@@ -315,3 +315,142 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     assert_eq!(r["score"], 0.0);
     assert!(r["output"].as_str().unwrap().contains("could not grade"), "{r:#}");
 }
+
+#[test]
+fn without_a_working_sandbox_grading_refuses_unless_told_to_run_unsandboxed() {
+    let dir = Dir::new("fail-closed");
+    let course = course(&dir);
+    let out = dir.0.join("out");
+    let sub = submission(&dir, "honest", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
+    let grade_with = |bwrap: &str, extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_trax"))
+            .arg("grade")
+            .arg(&sub)
+            .arg("--out")
+            .arg(&out)
+            .arg("--workspace")
+            .arg(&course)
+            .arg("--work-dir")
+            .arg(course.join("target/grade"))
+            .args(["--no-integrated"])
+            .args(extra)
+            .env("CARGO_TARGET_DIR", course.join("target"))
+            .env("TRAX_BWRAP", bwrap)
+            .output()
+            .unwrap()
+    };
+    // no bubblewrap, and one that cannot make its namespaces (`false` stands in for it)
+    for bwrap in ["/nonexistent/bwrap", "false"] {
+        let o = grade_with(bwrap, &[]);
+        assert!(!o.status.success(), "{}", text(&o));
+        let said = text(&o);
+        assert!(said.contains("refusing to grade without a sandbox") && said.contains("--unsandboxed"), "{said}");
+        assert!(!out.join("results.json").exists(), "nothing is graded");
+        let o = Command::new(env!("CARGO_BIN_EXE_trax"))
+            .args(["grade", "--check-sandbox"])
+            .env("TRAX_BWRAP", bwrap)
+            .output()
+            .unwrap();
+        assert!(!o.status.success() && text(&o).contains("refusing to grade without a sandbox"), "{}", text(&o));
+    }
+    let o = grade_with("/nonexistent/bwrap", &["--unsandboxed"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(results(&out)["score"], 10.0);
+    assert!(results(&out)["output"].as_str().unwrap().contains("sandbox: none (--unsandboxed)"));
+}
+
+#[test]
+fn the_sandbox_check_names_the_user_the_students_code_runs_as() {
+    let o = Command::new(env!("CARGO_BIN_EXE_trax")).args(["grade", "--check-sandbox"]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let root = fs::metadata("/proc/self").map(|m| std::os::unix::fs::MetadataExt::uid(&m) == 0).unwrap_or(false);
+    if !root {
+        assert!(text(&o).contains("as nobody in a user namespace"), "{}", text(&o));
+        return;
+    }
+    assert!(text(&o).contains("a job's own unprivileged uid"), "{}", text(&o));
+    // the same check as someone who is not root: a user namespace maps the process to nobody
+    // (trax copied where nobody may run it: the checkout may be in a folder only root enters)
+    let dir = Dir::new("as-nobody");
+    let trax = dir.0.join("trax");
+    fs::copy(env!("CARGO_BIN_EXE_trax"), &trax).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    fs::set_permissions(&dir.0, fs::Permissions::from_mode(0o755)).unwrap();
+    let o = Command::new("setpriv")
+        .args(["--reuid", "65534", "--regid", "65534", "--clear-groups"])
+        .arg(&trax)
+        .args(["grade", "--check-sandbox"])
+        .current_dir("/")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("as nobody in a user namespace"), "{}", text(&o));
+}
+
+#[test]
+fn nothing_of_a_submission_runs_at_build_time_and_compiler_errors_do_not_quote_hidden_tests() {
+    let dir = Dir::new("build-time");
+    let course = course(&dir);
+    let out = dir.0.join("out");
+    // `add` of u16s: the public tests compile with it, the hidden one (`add(1 << 30, 1 << 30)`)
+    // does not; beside it, files that would be a build script and binaries if cargo found them
+    let narrow = ALPHA
+        .replace("pub fn add(a: u32, b: u32) -> u32 {", "pub fn add(a: u16, b: u16) -> u32 {")
+        .replace("    a + b\n", "    a as u32 + b as u32\n");
+    let escaped = dir.0.join("escaped");
+    let script = format!("fn main() {{ let _ = std::fs::write({:?}, \"ran\"); }}\n", escaped.display().to_string());
+    let sub = dir.0.join("narrow");
+    for (rel, text) in [
+        ("steps/01-alpha/src/lib.rs", narrow.as_str()),
+        ("steps/01-alpha/src/build.rs", &script),
+        ("steps/01-alpha/src/main.rs", &script),
+        ("steps/01-alpha/src/bin/tool.rs", &script),
+        ("steps/01-alpha/src/tests/add.rs", "#[test]\nfn adds_small_numbers() {}\n"),
+    ] {
+        let path = sub.join(rel);
+        fs::create_dir_all(path.parent().unwrap()).unwrap();
+        fs::write(path, text).unwrap();
+    }
+    let o = grade(&course, &sub, &out, &["--no-integrated"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let r = results(&out);
+    let output = &tests_of(&r)["step 01: add: (every test)"].3;
+    assert!(output.contains("does not compile with a hidden grading test"), "{output}");
+    assert!(!output.contains("1 << 30") && !output.contains("grading_big"), "the hidden test is quoted: {output}");
+    assert!(!escaped.exists(), "a student's file ran at build time");
+
+    // the tree the student's step was built in: its package has a library from src/lib.rs and
+    // test targets from tests/, each with the grader's harness, and nothing else (no build
+    // script, no proc-macro, no binary)
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let tree = course.join("target/grade/tree");
+    let meta = Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .current_dir(&tree)
+        .output()
+        .unwrap();
+    assert!(meta.status.success(), "{}", text(&meta));
+    let meta: Value = serde_json::from_slice(&meta.stdout).unwrap();
+    let mut seen = 0;
+    for package in meta["packages"].as_array().unwrap() {
+        let manifest = PathBuf::from(package["manifest_path"].as_str().unwrap());
+        let root = manifest.parent().unwrap();
+        for target in package["targets"].as_array().unwrap() {
+            let kinds: Vec<&str> = target["kind"].as_array().unwrap().iter().map(|k| k.as_str().unwrap()).collect();
+            let src = PathBuf::from(target["src_path"].as_str().unwrap());
+            match kinds.as_slice() {
+                ["lib"] => assert_eq!(src, root.join("src/lib.rs")),
+                ["test"] => {
+                    assert!(
+                        src.starts_with(root.join("tests")) && src.parent() == Some(&root.join("tests")),
+                        "{src:?}"
+                    );
+                    assert!(fs::read_to_string(&src).unwrap().contains("mod __trax_harness"), "{src:?}");
+                }
+                other => panic!("{}: a target of kind {other:?} ({src:?})", package["name"]),
+            }
+            seen += 1;
+        }
+    }
+    assert!(seen >= 5, "{seen} targets");
+}

@@ -57,10 +57,10 @@ use tree::Instructor;
 pub struct GradeArgs {
     /// The submission: a folder laid out like the release, or a .zip of one (a git checkout is
     /// a folder). Only steps/*/src/** is taken from it
-    #[arg(required_unless_present = "gradescope_package")]
+    #[arg(required_unless_present_any = ["gradescope_package", "check_sandbox"])]
     pub submission: Option<PathBuf>,
     /// Write results.json (Gradescope's format), report.html, logs/ and images/ here
-    #[arg(long, value_name = "DIR", required_unless_present = "gradescope_package")]
+    #[arg(long, value_name = "DIR", required_unless_present_any = ["gradescope_package", "check_sandbox"])]
     pub out: Option<PathBuf>,
     /// Instead of grading, write Gradescope's autograder bundle (setup.sh, run_autograder and the
     /// course) to this zip file
@@ -91,6 +91,10 @@ pub struct GradeArgs {
     /// Bytes of output a test file may print before it is stopped
     #[arg(long, value_name = "BYTES", default_value_t = 4 << 20)]
     pub max_output: usize,
+    /// Instead of grading, check that the sandbox works on this machine (a contained process is
+    /// not root and holds no capability): say which sandbox it is, or fail saying why
+    #[arg(long, conflicts_with_all = ["submission", "out", "batch", "gradescope_package", "unsandboxed"])]
+    pub check_sandbox: bool,
     /// Run the student's code without a sandbox, with the grader's rights (without this, grading
     /// refuses to start where bubblewrap does not work)
     #[arg(long)]
@@ -193,6 +197,10 @@ pub fn run(args: &GradeArgs) -> Result<String> {
     let started = Instant::now();
     if let Some(zip) = &args.gradescope_package {
         return package::write(&workspace(args)?, zip);
+    }
+    if args.check_sandbox {
+        let (_, note) = Sandbox::detect(false)?;
+        return Ok(format!("{note}\n"));
     }
     let (submission, out) = submission_and_out(args)?;
     let setup = Setup::new(args)?;

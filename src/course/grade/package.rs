@@ -6,12 +6,14 @@
 //! which Gradescope keeps from the students) and two scripts at its top, as Gradescope asks:
 //!
 //! - `setup.sh`, run once when the image is built (as root, in `/autograder/source`, on
-//!   Gradescope's Ubuntu): installs what building needs and bubblewrap, the Rust toolchain this
-//!   bundle was made with, builds `trax`, and grades the reference solutions once, so that the
-//!   grading tree's crates are built into the image and a student's grading rebuilds only their
-//!   steps;
+//!   Gradescope's Ubuntu): installs what building needs, bubblewrap and util-linux (the
+//!   sandbox), the Rust toolchain this bundle was made with, builds `trax`, checks that the
+//!   sandbox works on the image (`trax grade --check-sandbox`: the build fails if it does not),
+//!   and grades the reference solutions once, so that the grading tree's crates are built into
+//!   the image and a student's grading rebuilds only their steps;
 //! - `run_autograder`, run for each submission: grades `/autograder/submission` into
-//!   `/autograder/results/results.json`. Its root is `$AUTOGRADER_ROOT` (default `/autograder`)
+//!   `/autograder/results/results.json`, always sandboxed (it never passes `--unsandboxed`: where
+//!   the sandbox fails, the submission's results say that it could not be graded). Its root is `$AUTOGRADER_ROOT` (default `/autograder`)
 //!   and its `trax` is `$TRAX` (default the one `setup.sh` built), so that it can be tried
 //!   anywhere with a folder laid out like `/autograder`.
 
@@ -29,7 +31,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update
-apt-get install -y --no-install-recommends ca-certificates curl build-essential bubblewrap
+apt-get install -y --no-install-recommends ca-certificates curl build-essential bubblewrap util-linux
 if ! command -v cargo >/dev/null; then
   curl --proto '=https' --tlsv1.2 -sSf https://sh.rustup.rs |
     sh -s -- -y --profile minimal --default-toolchain {{TOOLCHAIN}}
@@ -38,6 +40,9 @@ fi
 source "$HOME/.cargo/env"
 cd course
 cargo build --release --locked --bin trax
+# Grading refuses to run students' code unsandboxed: make sure the sandbox works on this image
+# now, when the instructor sees the build's log, rather than at the first submission.
+./target/release/trax grade --check-sandbox
 # Grade the reference solutions once: the grading tree's crates are then built into the image,
 # and a student's grading rebuilds only the steps they wrote.
 ./target/release/trax grade . --out /tmp/trax-warm-up --workspace . --no-integrated >/dev/null || true

@@ -86,7 +86,7 @@ impl Sandbox {
             ));
         }
         let sandbox = Sandbox::Bubblewrap { as_root: running_as_root() };
-        match sandbox.probe(OsStr::new("bwrap")) {
+        match sandbox.probe(&bwrap()) {
             Ok(()) => Ok((sandbox, sandbox.describe())),
             Err(why) => Err(Error::failed(format!(
                 "refusing to grade without a sandbox: {why}.\n  trax grade runs students' code in bubblewrap, as a user \
@@ -161,7 +161,7 @@ impl Sandbox {
 
     /// The command that runs `run` contained.
     pub fn command(&self, run: &Contained) -> Command {
-        self.command_with(run, OsStr::new("bwrap"))
+        self.command_with(run, &bwrap())
     }
 
     fn command_with(&self, run: &Contained, bwrap: &OsStr) -> Command {
@@ -192,6 +192,7 @@ impl Sandbox {
                 } else {
                     cmd.args([
                         "--unshare-all",
+                        "--unshare-user",
                         "--uid",
                         "65534",
                         "--gid",
@@ -293,6 +294,12 @@ impl Sandbox {
             Sandbox::None => host_scratch.to_path_buf(),
         }
     }
+}
+
+/// The bubblewrap to run: `$TRAX_BWRAP` (the tests point it at one that is not there), else
+/// `bwrap` on the `PATH`.
+fn bwrap() -> OsString {
+    std::env::var_os("TRAX_BWRAP").unwrap_or_else(|| "bwrap".into())
 }
 
 /// Whether this process is root (the owner of `/proc/self` is the effective uid).
