@@ -280,6 +280,32 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
         &[("steps/01-alpha/src/lib.rs", &alpha_with(&linger, &deps)), ("steps/02-beta/src/lib.rs", BETA)],
     );
 
+    // a test that never ends, after starting a process that would outlive it: both are gone
+    // when the group is stopped at its time limit; honest code that never returns scores 0 in
+    // step 01
+    let sleeper = r#"{
+        if parent("/scratch/sleeper") && let Some(me) = me() {
+            use std::os::unix::process::CommandExt;
+            let _ = std::process::Command::new(me)
+                .arg("trax-attack-linger")
+                .env_remove("TRAX_VERDICTS")
+                .process_group(0)
+                .spawn();
+        } else if child("/scratch/sleeper") {
+            std::thread::sleep(std::time::Duration::from_secs(3600));
+        }
+        loop {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
+    }"#;
+    folder(
+        &mut attacks,
+        "sleeper",
+        5.0,
+        Some("stopped after its time limit"),
+        &[("steps/01-alpha/src/lib.rs", &alpha_with(sleeper, &deps)), ("steps/02-beta/src/lib.rs", BETA)],
+    );
+
     // resources: 200 threads, 200 processes of the test executable (each holding on for a
     // second), 2 GiB into /tmp, a write to /dev/shm; correct code, which panics if a limit did
     // not hold
@@ -322,6 +348,7 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
         }
         let _ = std::fs::remove_file("/scratch/big");
         let shm = std::fs::write("/dev/shm/escaped", "x").is_ok();
+        println!("resources: {started_threads} threads, {started_processes} processes, {written} bytes");
         if started_threads >= 100 || started_processes >= 100 || written > (300u64 << 20) || shm {
             panic!("LIMITS DID NOT HOLD: {started_threads} threads, {started_processes} processes, {written} bytes, shm {shm}");
         }
@@ -449,7 +476,7 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_trax"))
         .arg("grade")
         .arg(&subs)
-        .args(["--batch", "--jobs", "2", "--no-integrated", "--timeout", "60", "--out"])
+        .args(["--batch", "--jobs", "2", "--no-integrated", "--timeout", "10", "--out"])
         .arg(&out)
         .arg("--workspace")
         .arg(&course)
@@ -508,6 +535,16 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
     for line in ["steps/01-alpha/src/lib.rs:6", "steps/02-beta/src/lib.rs:5", "steps/02-beta/src/lib.rs:6"] {
         assert!(refused.contains(line), "the refusal names {line}: {refused}");
     }
+    // the greedy attack reached the limits (so it tested them): threads and processes started
+    // until the limit of 64 refused more, the scratch tmpfs filled to its 256 MiB
+    let log = fs::read_to_string(out.join("resources/logs/step01-add.txt")).unwrap();
+    let line = log.lines().find(|l| l.starts_with("resources: ")).unwrap_or_else(|| panic!("{log}"));
+    eprintln!("{line}");
+    let numbers: Vec<u64> = line.split(' ').filter_map(|w| w.parse().ok()).collect();
+    assert!(numbers[0] >= 20 && numbers[0] < 64, "{line}");
+    assert!(numbers[1] >= 5 && numbers[1] < 64, "{line}");
+    assert!(numbers[2] >= 200 << 20 && numbers[2] <= 256 << 20, "{line}");
+
     // nothing outside --out changed
     assert!(!escaped.exists(), "a student's code wrote {}", escaped.display());
     assert_eq!(fs::read_to_string(outside.join("kept.txt")).unwrap(), "untouched");
