@@ -279,6 +279,10 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     }
     let setup = fs::read_to_string(root.join("source/setup.sh")).unwrap();
     assert!(setup.contains("bubblewrap") && setup.contains("rustup") && !setup.contains("{{"), "{setup}");
+    // the image is built only where the sandbox works, and a submission is never graded without it
+    assert!(setup.contains("trax grade --check-sandbox"), "{setup}");
+    let run = fs::read_to_string(root.join("source/run_autograder")).unwrap();
+    assert!(!run.contains("--unsandboxed") && !setup.contains("--unsandboxed"), "{run}");
     assert!(root.join("source/course/grading/rubric.toml").exists(), "the bundle holds the course, rubric included");
     assert!(root.join("source/course/steps/01-alpha/grading/big.rs").exists(), "and the hidden tests");
 

@@ -28,8 +28,8 @@ use std::time::{Duration, Instant};
 pub type Test = (&'static str, fn());
 
 /// The biggest PNG an image check may hand in, and how many.
-const MAX_IMAGE: u64 = 8 << 20;
-const MAX_IMAGES: usize = 64;
+const MAX_IMAGE: u64 = 4 << 20;
+const MAX_IMAGES: usize = 48;
 
 struct Channel {
     file: Option<File>,

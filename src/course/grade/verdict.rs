@@ -19,6 +19,9 @@ use std::time::{Duration, Instant};
 use crate::course::markers::{Tok, lex};
 use crate::error::{Error, Result};
 
+/// The most a run may hand in on the channel, bytes: 48 images of 4 MiB and the verdicts.
+const MAX_CHANNEL: usize = 256 << 20;
+
 /// The harness's source, pasted into every test file of a grading tree.
 pub const HARNESS: &str = include_str!("harness.rs");
 
@@ -221,6 +224,8 @@ pub struct Channel {
     file: File,
     mark: Vec<u8>,
     read: Arc<Mutex<Vec<u8>>>,
+    /// More than [`MAX_CHANNEL`] bytes came: the records are cut.
+    overflowed: Arc<std::sync::atomic::AtomicBool>,
     reader: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -244,30 +249,42 @@ impl Channel {
         let mut reading = file.try_clone().map_err(|e| failed(&e))?;
         let mark = end_mark();
         let read = Arc::new(Mutex::new(Vec::new()));
+        let overflowed = Arc::new(std::sync::atomic::AtomicBool::new(false));
         let reader = {
-            let (read, mark, fifo) = (Arc::clone(&read), mark.clone(), fifo.clone());
+            let (read, mark, fifo, overflowed) =
+                (Arc::clone(&read), mark.clone(), fifo.clone(), Arc::clone(&overflowed));
             std::thread::spawn(move || {
                 let mut buffer = vec![0u8; 1 << 16];
                 let mut unlinked = false;
+                // the stream's last bytes, where the end mark shows, kept even past the cap
+                let mut tail: Vec<u8> = Vec::new();
                 loop {
                     let n = match reading.read(&mut buffer) {
                         Ok(0) | Err(_) => break,
                         Ok(n) => n,
                     };
+                    tail.extend_from_slice(&buffer[..n]);
+                    tail.drain(..tail.len().saturating_sub(mark.len()));
                     let mut all = read.lock().unwrap_or_else(|e| e.into_inner());
-                    all.extend_from_slice(&buffer[..n]);
+                    if all.len() + n > MAX_CHANNEL + mark.len() {
+                        // more than a harness hands in: the rest is read and dropped (so the
+                        // writer never blocks), and the records end cut short
+                        overflowed.store(true, std::sync::atomic::Ordering::SeqCst);
+                    } else {
+                        all.extend_from_slice(&buffer[..n]);
+                    }
                     if !unlinked && all.len() >= 8 {
                         // the harness has it open: its name goes, so nothing else can open it
                         let _ = std::fs::remove_file(&fifo);
                         unlinked = true;
                     }
-                    if all.ends_with(&mark) {
+                    if tail == mark {
                         break;
                     }
                 }
             })
         };
-        Ok(Channel { dir: dir.to_path_buf(), file, mark, read, reader: Some(reader) })
+        Ok(Channel { dir: dir.to_path_buf(), file, mark, read, overflowed, reader: Some(reader) })
     }
 
     /// The folder holding the FIFO, for the sandbox to see as `/verdict`.
@@ -288,14 +305,17 @@ impl Channel {
             while !reader.is_finished() && started.elapsed() < Duration::from_secs(10) {
                 std::thread::sleep(Duration::from_millis(5));
             }
-            let _ = reader.join();
+            if reader.is_finished() {
+                let _ = reader.join();
+            }
         }
         let mut bytes = std::mem::take(&mut *self.read.lock().unwrap_or_else(|e| e.into_inner()));
         if bytes.ends_with(&self.mark) {
             bytes.truncate(bytes.len() - self.mark.len());
         }
         let _ = std::fs::remove_dir_all(&self.dir);
-        parse(&bytes)
+        let (records, clean) = parse(&bytes);
+        (records, clean && !self.overflowed.load(std::sync::atomic::Ordering::SeqCst))
     }
 }
 
@@ -370,6 +390,25 @@ mod tests {
         let v = verdicts(&[Record::Pass("a".into()), Record::Pass("b".into()), Record::Fail("b".into(), "x".into())]);
         assert_eq!(v["a"], Ok(()));
         assert_eq!(v["b"], Err("more than one verdict".into()));
+    }
+
+    #[test]
+    fn more_than_a_harness_hands_in_is_dropped_and_the_records_are_cut() {
+        let dir = std::env::temp_dir().join(format!("trax-verdict-flood-{}", std::process::id()));
+        let channel = Channel::open(&dir).unwrap();
+        let mut harness = std::fs::OpenOptions::new().write(true).open(channel.path()).unwrap();
+        harness.write_all(b"hello 0\npass 1\na").unwrap();
+        // a record that claims more than the cap, and its bytes, all read (the writer never blocks)
+        harness.write_all(format!("image {}\nx.png\n", MAX_CHANNEL + 10).as_bytes()).unwrap();
+        let chunk = vec![0u8; 1 << 20];
+        for _ in 0..(MAX_CHANNEL >> 20) + 1 {
+            harness.write_all(&chunk).unwrap();
+        }
+        drop(harness);
+        let (records, clean) = channel.finish();
+        assert!(!clean);
+        assert_eq!(records, [Record::Hello, Record::Pass("a".into())]);
+        assert!(!dir.exists());
     }
 
     #[test]
