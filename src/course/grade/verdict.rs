@@ -3,7 +3,7 @@
 //! The student's code runs in the test process, so nothing that process prints, and no exit
 //! status, may turn into a pass. In a grading tree every test file is therefore built with the
 //! grader's own harness instead of libtest's ([`test_file`]: the `#[test]` attributes taken
-//! out, `main` calling [`super::harness`] with the file's tests; [`manifest`]: `harness =
+//! out, `main` calling the harness of `harness.rs` with the file's tests; [`manifest`]: `harness =
 //! false` for each test target). The harness opens the verdict channel, a FIFO the grader holds
 //! ([`Channel`]), before any test runs, and hands in a record a test. A test passes only if its
 //! one verdict on the channel says so; a test without one did not finish, whatever the process
