@@ -255,7 +255,7 @@ fn graded(dir: &Path) -> Graded {
         per_step: vec![step01, step02, step03],
         integrated: Some(integrated),
         ignored: vec!["steps/01-alpha/tests/add.rs".into(), "notes/<todo>.txt".into()],
-        refused: vec![("steps/01-alpha/src/../Cargo.toml".into(), "a `..` component".into())],
+        refused: vec![("steps/01-alpha/src/../<b>Cargo.toml".into(), "a `..` component".into())],
         sandbox: "sandbox: bubblewrap (no network, read-only but a scratch folder)".into(),
         seconds: 12.34,
     }
@@ -334,6 +334,10 @@ fn the_page_holds_every_step_test_and_picture_escaped_and_nothing_from_outside()
     assert!(page.contains("<td class=\"num\">3 / 8</td><td class=\"num\">0 / 8</td>"), "step 02 in both runs");
     assert!(page.contains("<strong>Sandbox:</strong> <span>bubblewrap (no network"));
     assert!(page.contains("steps/01-alpha/tests/add.rs") && page.contains("notes/&lt;todo&gt;.txt"));
+    assert!(
+        page.contains("Refused files")
+            && page.contains("<code>steps/01-alpha/src/../&lt;b&gt;Cargo.toml</code>: a `..` component")
+    );
     assert!(page.contains("steps/02-beta/tests/provided.rs"), "the files worth no points");
     assert!(page.contains("Graded in 12.3 s."));
 
