@@ -476,7 +476,7 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_trax"))
         .arg("grade")
         .arg(&subs)
-        .args(["--batch", "--jobs", "2", "--no-integrated", "--timeout", "10", "--out"])
+        .args(["--batch", "--jobs", "2", "--no-integrated", "--timeout", "5", "--out"])
         .arg(&out)
         .arg("--workspace")
         .arg(&course)

@@ -124,6 +124,20 @@ fn send_images(dir: &Path) {
     }
 }
 
+/// Starts `test` in a thread named after it. A thread that cannot be started now (the group is
+/// at its limit of processes, say while another test's threads are running) is tried again for
+/// a while before the test fails.
+fn spawn_test(name: &str, test: fn()) -> std::io::Result<std::thread::JoinHandle<()>> {
+    let started = Instant::now();
+    loop {
+        match std::thread::Builder::new().name(name.to_string()).spawn(test) {
+            Ok(thread) => return Ok(thread),
+            Err(e) if started.elapsed() > Duration::from_secs(10) => return Err(e),
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
+        }
+    }
+}
+
 /// Runs `tests`, `$RUST_TEST_THREADS` (default 2) at a time, each in a thread of its own named
 /// after it, and hands in a verdict for each.
 pub fn main(tests: &[Test]) {
@@ -146,7 +160,7 @@ pub fn main(tests: &[Test]) {
                 loop {
                     let k = next.fetch_add(1, Ordering::SeqCst);
                     let Some(&(name, test)) = tests.get(k) else { break };
-                    let ran = std::thread::Builder::new().name(name.to_string()).spawn(test).map(|t| t.join());
+                    let ran = spawn_test(name, test).map(|t| t.join());
                     match ran {
                         Ok(Ok(())) => {
                             println!("test {name} ... ok");

@@ -329,6 +329,7 @@ impl Setup {
             job,
             tests: self.instructor.tests.clone(),
             students: Vec::new(),
+            prebuilt: None,
         };
         std::fs::create_dir_all(out).map_err(|e| Error::failed(format!("{}: {e}", out.display())))?;
         let (rubric, instructor, steps) = (&self.rubric, &self.instructor, &self.steps);
@@ -347,6 +348,15 @@ impl Setup {
                 submission.steps.iter().map(|(dir, src)| (dir.as_str(), src)).collect();
             let files = instructor.tree_files(&mine, prefix)?;
             grader.students = mine.keys().map(|d| d.to_string()).collect();
+            // every step the student's: one build for them all
+            tree::sync(&grader.tree, &files)?;
+            let to_build: Vec<&Step> = steps
+                .iter()
+                .filter(|s| mine.contains_key(s.dir_name.as_str()) && !refused.contains_key(&s.dir_name))
+                .collect();
+            let started = Instant::now();
+            let built = grader.build(&to_build);
+            grader.prebuilt = Some((built, started.elapsed().as_secs_f64()));
             let mut run = Vec::new();
             for step in steps {
                 let submitted = mine.contains_key(step.dir_name.as_str());
@@ -393,7 +403,13 @@ struct Grader {
     tests: BTreeMap<String, BTreeMap<String, Vec<String>>>,
     /// The steps whose sources in the tree are the student's.
     students: Vec<String>,
+    /// The builds of a run built at once (the integrated run), by step directory, and the
+    /// seconds the build took.
+    prebuilt: Option<(BTreeMap<String, Built>, f64)>,
 }
+
+/// A step's build: its test targets' executables by name, or what the compiler said.
+type Built = std::result::Result<BTreeMap<String, PathBuf>, String>;
 
 impl Grader {
     /// Grades `step` in a tree holding `files`; `prefix` tells the runs apart in `logs/`.
@@ -427,10 +443,19 @@ impl Grader {
             fail_all(&mut result, format!("not submitted: the submission has no steps/{}/src/", step.dir_name));
             return Ok(result);
         }
-        tree::sync(&self.tree, files)?;
-        let started = Instant::now();
-        let built = self.build(&step.package);
-        result.build_seconds = started.elapsed().as_secs_f64();
+        let built = match self.prebuilt.as_ref().and_then(|(all, seconds)| Some((all.get(&step.dir_name)?, *seconds))) {
+            Some((built, seconds)) => {
+                result.build_seconds = seconds;
+                built.clone()
+            }
+            None => {
+                tree::sync(&self.tree, files)?;
+                let started = Instant::now();
+                let built = self.build(&[step]).remove(&step.dir_name).unwrap_or_else(|| Err("not built".into()));
+                result.build_seconds = started.elapsed().as_secs_f64();
+                built
+            }
+        };
         let executables = match built {
             Ok(executables) => executables,
             Err(errors) => {
@@ -439,15 +464,33 @@ impl Grader {
             }
         };
         let started = Instant::now();
-        for group in groups {
-            let target = if group.hidden_test { tree::grading_target(&group.file) } else { group.file.clone() };
-            let log = self.out.join("logs").join(format!("{prefix}step{:02}-{target}.txt", step.number));
-            let names = self.tests.get(&step.dir_name).and_then(|t| t.get(&target));
-            let result_of = match (executables.get(&target), names) {
-                (Some(exe), Some(names)) => self.run_group(step, group, exe, names, &log, prefix),
-                _ => unrun(group, &format!("no test target {target} was built")),
-            };
-            result.groups.push(result_of);
+        // GROUPS_AT_ONCE test files at a time, each in a sandbox of its own, the results in
+        // rubric order whatever order they finish in
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let done: Vec<std::sync::Mutex<Option<GroupResult>>> = groups.iter().map(|_| Default::default()).collect();
+        std::thread::scope(|scope| {
+            for slot in 0..GROUPS_AT_ONCE.min(groups.len() as u32) {
+                let (next, done, groups, executables) = (&next, &done, &groups, &executables);
+                scope.spawn(move || {
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        let Some(group) = groups.get(k) else { break };
+                        let target =
+                            if group.hidden_test { tree::grading_target(&group.file) } else { group.file.clone() };
+                        let log = self.out.join("logs").join(format!("{prefix}step{:02}-{target}.txt", step.number));
+                        let names = self.tests.get(&step.dir_name).and_then(|t| t.get(&target));
+                        let result_of = match (executables.get(&target), names) {
+                            (Some(exe), Some(names)) => self.run_group(step, group, exe, names, &log, prefix, slot),
+                            _ => unrun(group, &format!("no test target {target} was built")),
+                        };
+                        *done[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(result_of);
+                    }
+                });
+            }
+        });
+        for (group, slot) in groups.iter().zip(done) {
+            let result_of = slot.into_inner().unwrap_or_else(|e| e.into_inner());
+            result.groups.push(result_of.unwrap_or_else(|| unrun(group, "the grader did not run it")));
         }
         result.test_seconds = started.elapsed().as_secs_f64();
         Ok(result)
@@ -528,21 +571,32 @@ impl Grader {
         }
     }
 
-    /// `cargo test -p PACKAGE --no-run` in the tree: the test targets' executables by name, or
-    /// the compiler's first errors.
-    fn build(&self, package: &str) -> std::result::Result<BTreeMap<String, PathBuf>, String> {
+    /// `cargo test -p PACKAGE... --no-run` in the tree, for `steps` at once (as far as it gets:
+    /// a step that does not compile does not stop the others): per step directory, its test
+    /// targets' executables by name, or the compiler's first errors.
+    fn build(&self, steps: &[&Step]) -> BTreeMap<String, Built> {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
         let mut cmd = Command::new(cargo);
-        cmd.current_dir(&self.tree)
-            .args(["test", "-p", package, "--no-run", "--locked", "--offline", "--message-format", "json"])
+        cmd.current_dir(&self.tree).arg("test");
+        for step in steps {
+            cmd.args(["-p", &step.package]);
+        }
+        cmd.args(["--no-run", "--no-fail-fast", "--locked", "--offline", "--message-format", "json"])
             .env("CARGO_TARGET_DIR", &self.target)
             .env("CARGO_TERM_COLOR", "never");
         let ran =
             process::run(cmd, Limits { wall: Some(Duration::from_secs(1800)), output: Some(256 << 20), memory: None });
-        let mut executables = BTreeMap::new();
-        let mut errors = Vec::new();
+        // the step a message is about, by its manifest's folder
+        let step_of = |message: &serde_json::Value| {
+            let manifest = Path::new(message["manifest_path"].as_str().unwrap_or(""));
+            let dir = manifest.parent().and_then(Path::file_name).and_then(|n| n.to_str()).unwrap_or("");
+            steps.iter().find(|s| s.dir_name == dir).map(|s| s.dir_name.clone())
+        };
+        let mut executables: BTreeMap<String, BTreeMap<String, PathBuf>> = BTreeMap::new();
+        let mut errors: BTreeMap<String, Vec<String>> = BTreeMap::new();
         for line in ran.output.lines() {
             let Ok(message) = serde_json::from_str::<serde_json::Value>(line) else { continue };
+            let Some(dir) = step_of(&message) else { continue };
             match message["reason"].as_str() {
                 Some("compiler-artifact") => {
                     let is_test = message["target"]["kind"].as_array().is_some_and(|k| k.iter().any(|k| k == "test"));
@@ -550,27 +604,41 @@ impl Grader {
                         && let (Some(name), Some(exe)) =
                             (message["target"]["name"].as_str(), message["executable"].as_str())
                     {
-                        executables.insert(name.to_string(), PathBuf::from(exe));
+                        executables.entry(dir).or_default().insert(name.to_string(), PathBuf::from(exe));
                     }
                 }
                 Some("compiler-message") if message["message"]["level"] == "error" => {
-                    errors.push(self.shown_error(&message["message"]));
+                    errors.entry(dir).or_default().push(self.shown_error(&message["message"]));
                 }
                 _ => {}
             }
         }
-        if ran.success() {
-            return Ok(executables);
-        }
-        if errors.is_empty() {
-            // cargo's own error (a lock file, a manifest): its plain lines
-            errors.push(ran.output.lines().filter(|l| !l.starts_with('{')).collect::<Vec<_>>().join("\n"));
-        }
-        Err(errors.into_iter().take(3).collect::<Vec<_>>().join("\n\n"))
+        let failed: Vec<String> = errors.keys().cloned().collect();
+        steps
+            .iter()
+            .map(|step| {
+                let dir = &step.dir_name;
+                let built = executables.remove(dir).unwrap_or_default();
+                let expected = self.tests.get(dir).map(|t| t.keys().all(|k| built.contains_key(k))).unwrap_or(true);
+                let outcome = if let Some(errors) = errors.get(dir) {
+                    Err(errors.iter().take(3).cloned().collect::<Vec<_>>().join("\n\n"))
+                } else if expected && (ran.success() || !failed.is_empty()) {
+                    Ok(built)
+                } else if !failed.is_empty() {
+                    let names: Vec<String> = failed.iter().map(|d| format!("steps/{d}")).collect();
+                    Err(format!("it builds on {}, which does not compile", names.join(" and ")))
+                } else {
+                    // cargo's own error (a lock file, a manifest): its plain lines
+                    Err(ran.output.lines().filter(|l| !l.starts_with('{')).collect::<Vec<_>>().join("\n"))
+                };
+                (dir.clone(), outcome)
+            })
+            .collect()
     }
 
     /// Runs one test file in the sandbox and scores its tests (`names`, from the course's
     /// file) by the verdicts on the channel alone.
+    #[allow(clippy::too_many_arguments)]
     fn run_group(
         &self,
         step: &Step,
@@ -579,6 +647,7 @@ impl Grader {
         names: &[String],
         log: &Path,
         prefix: &str,
+        slot: u32,
     ) -> GroupResult {
         let started = Instant::now();
         let target = exe.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -610,7 +679,7 @@ impl Grader {
             args: Vec::new(),
             data,
             verdict: Some(channel.dir()),
-            job: self.job,
+            job: self.job * GROUPS_AT_ONCE + slot,
             memory_mb: ADDRESS_SPACE_MB,
             processes: self.processes,
             // the scratch tmpfs fills first (a write the code sees fail); the file limit is
@@ -718,6 +787,10 @@ impl Grader {
         kept
     }
 }
+
+/// How many test files of a step run at once (each in its own sandbox, with its own uid and
+/// limits).
+pub const GROUPS_AT_ONCE: u32 = 2;
 
 /// The address space one process of a test may have, MiB (the memory of the group together is
 /// [`GradeArgs::memory`]).

@@ -3,8 +3,8 @@
 //!
 //! What the contained process has:
 //! - **A user without rights.** Run by root (Gradescope runs the autograder as root), bwrap
-//!   sets up the sandbox and `setpriv` then becomes the job's own unprivileged uid and gid
-//!   (`200000 + job`, no groups), with every capability gone from every set, the bounding set
+//!   sets up the sandbox and `setpriv` then becomes the sandbox's own unprivileged uid and gid
+//!   (`200000 + slot`, no groups; no two sandboxes running at once share one), with every capability gone from every set, the bounding set
 //!   included, and `no_new_privs`. Run by anyone else, a user namespace maps the process to
 //!   `nobody` (65534) with every capability dropped, and no namespace can be made inside it.
 //! - **Namespaces of its own**: pid (it sees its own processes only; when the test ends, the
@@ -18,7 +18,7 @@
 //!   `/verdict`. The one writable place is `/scratch` (also `/tmp`, `HOME` and `TMPDIR`), a
 //!   tmpfs of [`Contained::scratch_mb`] MiB.
 //! - **Limits for the whole group**: processes (`RLIMIT_NPROC` counts the uid's processes, and
-//!   the uid is the job's alone), file size, no core files, address space per process, and in
+//!   the uid is the sandbox's alone), file size, no core files, address space per process, and in
 //!   [`crate::course::process::run`] wall time, output, and the resident memory of every
 //!   process of the group together.
 //!
@@ -52,7 +52,8 @@ pub struct Contained<'a> {
     pub data: Vec<PathBuf>,
     /// The folder of the verdict channel, seen as `/verdict`.
     pub verdict: Option<&'a Path>,
-    /// Which grading job (0, 1, ...): the uid when run by root is `200000 + job`.
+    /// Which of the sandboxes running at once this is (0, 1, ...; a grading job has
+    /// [`super::GROUPS_AT_ONCE`]): the uid when run by root is `200000 + job`.
     pub job: u32,
     /// Address space a process may have, MiB.
     pub memory_mb: u64,
@@ -71,7 +72,7 @@ pub struct Contained<'a> {
 pub const SCRATCH: &str = "/scratch";
 pub const VERDICT: &str = "/verdict";
 
-/// The first uid of the grading jobs when the grader is root.
+/// The first uid of the sandboxes when the grader is root.
 pub const FIRST_UID: u32 = 200_000;
 
 impl Sandbox {
@@ -181,7 +182,7 @@ impl Sandbox {
             Sandbox::Bubblewrap { as_root } => {
                 let mut cmd = Command::new(bwrap);
                 if *as_root {
-                    // no user namespace: setpriv, still root inside, becomes the job's uid
+                    // no user namespace: setpriv, still root inside, becomes the sandbox's uid
                     cmd.args([
                         "--unshare-pid",
                         "--unshare-net",

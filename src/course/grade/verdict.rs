@@ -118,8 +118,9 @@ pub fn test_file(file: &str, source: &str) -> Result<(String, Vec<String>)> {
 }
 
 /// A step's manifest for a grading tree: targets found by name only (`autotests`, `autobins`,
-/// `autoexamples`, `autobenches` off, so nothing of `src/` becomes a target), and each of
-/// `tests` (names of `tests/NAME.rs`) a test target with the grader's harness.
+/// `autoexamples`, `autobenches` off, so nothing of `src/` becomes a target), the library
+/// without unit or doc tests (they are not graded), and each of `tests` (names of
+/// `tests/NAME.rs`) a test target with the grader's harness.
 pub fn manifest(file: &str, text: &str, tests: &[String]) -> Result<String> {
     let mut manifest: toml::Table =
         toml::from_str(text).map_err(|e| Error::input(format!("{file}: {}", e.message())))?;
@@ -140,6 +141,12 @@ pub fn manifest(file: &str, text: &str, tests: &[String]) -> Result<String> {
         })
         .collect();
     manifest.insert("test".into(), toml::Value::Array(targets));
+    // the library's own unit tests and doc tests are not graded: not built either
+    let lib = manifest.entry("lib").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(lib) = lib {
+        lib.insert("test".into(), toml::Value::Boolean(false));
+        lib.insert("doctest".into(), toml::Value::Boolean(false));
+    }
     toml::to_string(&manifest).map_err(|e| Error::input(format!("{file}: {e}")))
 }
 
