@@ -66,6 +66,18 @@ fn a_mistake_costs_points_in_its_own_step_and_the_integrated_run_shows_it() {
     assert_eq!(tests["integrated run, step 02: double (0 of 1 pass)"].2, "failed");
     // 4 points of add's lost, big's 1 point too (2^30 * 2^30 overflows: a panic in the test)
     assert_eq!(r["score"], 5.0, "{r:#}");
+
+    // step 01 does not compile: step 02 still scores with the reference step 01, and in the
+    // integrated run (every step built at once) it says what it builds on
+    let sub = submission(&dir, "broken01", &[("01-alpha", &ALPHA.replace("a + b", "a + \"b\"")), ("02-beta", BETA)]);
+    let o = grade(&course, &sub, &out, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let r = results(&out);
+    let tests = tests_of(&r);
+    assert_eq!(r["score"], 5.0, "{r:#}");
+    assert!(tests["step 01: add: (every test)"].3.contains("does not compile"), "{tests:?}");
+    let integrated = &tests["integrated run, step 02: double (0 of 1 pass)"].3;
+    assert!(integrated.contains("it builds on steps/01-alpha, which does not compile"), "{integrated}");
 }
 
 #[test]

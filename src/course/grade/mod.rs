@@ -459,7 +459,10 @@ impl Grader {
         let executables = match built {
             Ok(executables) => executables,
             Err(errors) => {
-                fail_all(&mut result, format!("does not compile:\n{}", self.clean(&errors)));
+                let errors = self.clean(&errors);
+                // the compiler's errors below the line; what it builds on, on it
+                let sep = if errors.starts_with("it builds on ") { " " } else { "\n" };
+                fail_all(&mut result, format!("does not compile:{sep}{errors}"));
                 return Ok(result);
             }
         };
