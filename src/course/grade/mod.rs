@@ -84,8 +84,8 @@ pub struct GradeArgs {
     /// Processes and threads a test file may have at once
     #[arg(long, value_name = "N", default_value_t = 64)]
     pub processes: u32,
-    /// Size of a test file's scratch folder (a tmpfs in memory, its /tmp), in MiB; also the
-    /// biggest file it may write
+    /// Size of a test file's scratch folder, in MiB: a tmpfs in memory, also its /tmp, and the
+    /// only place it may write
     #[arg(long, value_name = "MIB", default_value_t = 256)]
     pub scratch: u64,
     /// Bytes of output a test file may print before it is stopped
