@@ -355,7 +355,8 @@ impl Setup {
                 .filter(|s| mine.contains_key(s.dir_name.as_str()) && !refused.contains_key(&s.dir_name))
                 .collect();
             let started = Instant::now();
-            let built = grader.build(&to_build);
+            // (with no step to build, `cargo test` without `-p` would build the whole workspace)
+            let built = if to_build.is_empty() { BTreeMap::new() } else { grader.build(&to_build) };
             grader.prebuilt = Some((built, started.elapsed().as_secs_f64()));
             let mut run = Vec::new();
             for step in steps {
