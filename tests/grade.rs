@@ -158,12 +158,9 @@ fn the_students_code_cannot_write_outside_its_scratch_folder() {
     let sub = submission(&dir, "sneaky", &[("01-alpha", &sneaky), ("02-beta", BETA)]);
     let o = grade(&course, &sub, &out, &["--no-integrated"]);
     assert!(o.status.success(), "{}", text(&o));
-    let note = text(&o);
-    if note.contains("sandbox: bubblewrap") {
-        assert!(fs::read_to_string(&target).unwrap().contains("add(2, 3)"), "the instructor's test was overwritten");
-    } else {
-        assert!(note.contains("runs unsandboxed"), "without bubblewrap the report says so: {note}");
-    }
+    // grading refuses to run without the sandbox, so this ran in it
+    assert!(text(&o).contains("sandbox: bubblewrap"), "{}", text(&o));
+    assert!(fs::read_to_string(&target).unwrap().contains("add(2, 3)"), "the instructor's test was overwritten");
 }
 
 #[test]
@@ -339,21 +336,7 @@ fn without_a_working_sandbox_grading_refuses_unless_told_to_run_unsandboxed() {
     let out = dir.0.join("out");
     let sub = submission(&dir, "honest", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
     let grade_with = |bwrap: &str, extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_trax"))
-            .arg("grade")
-            .arg(&sub)
-            .arg("--out")
-            .arg(&out)
-            .arg("--workspace")
-            .arg(&course)
-            .arg("--work-dir")
-            .arg(course.join("target/grade"))
-            .args(["--no-integrated"])
-            .args(extra)
-            .env("CARGO_TARGET_DIR", course.join("target"))
-            .env("TRAX_BWRAP", bwrap)
-            .output()
-            .unwrap()
+        grade_command(&course, &sub, &out).arg("--no-integrated").args(extra).env("TRAX_BWRAP", bwrap).output().unwrap()
     };
     // no bubblewrap, and one that cannot make its namespaces (`false` stands in for it)
     for bwrap in ["/nonexistent/bwrap", "false"] {

@@ -473,21 +473,11 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
 
     let course_before = snapshot(&course);
     let subs_before = snapshot(&subs);
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_trax"))
-        .arg("grade")
-        .arg(&subs)
-        .args(["--batch", "--jobs", "2", "--no-integrated", "--timeout", "5", "--out"])
-        .arg(&out)
-        .arg("--workspace")
-        .arg(&course)
-        .arg("--work-dir")
-        .arg(course.join("target/grade"))
-        .env("CARGO_TARGET_DIR", course.join("target"))
-        .output()
-        .unwrap();
-    let said = text(&o);
-    assert!(o.status.success(), "{said}");
-    assert!(said.contains("sandbox: bubblewrap") || !said.contains("sandbox: none"), "{said}");
+    let o = grade(&course, &subs, &out, &["--batch", "--jobs", "2", "--no-integrated", "--timeout", "5"]);
+    assert!(o.status.success(), "{}", text(&o));
+    // (grading refuses to run without the sandbox: the reports say which one it was)
+    let victim: Value = serde_json::from_slice(&fs::read(out.join("zz-victim/results.json")).unwrap()).unwrap();
+    assert!(victim["output"].as_str().unwrap().starts_with("sandbox: bubblewrap"), "{victim:#}");
     let finished = std::time::Instant::now();
 
     // a moment for anything still alive to do harm, then: nothing is

@@ -12,32 +12,14 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod small_course;
 
 use glam::Vec3;
+use small_course::{ALPHA, Dir, text};
 use trax_course::course::grade::report;
 use trax_course::course::grade::rubric::{self, CourseTests, Group, Rubric, StepTests};
 use trax_course::course::grade::{Graded, GroupResult, StepResult, TestResult};
-
-/// A temporary folder, removed when the test passes.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(name: &str) -> Dir {
-        let path = std::env::temp_dir().join(format!("trax-grade-report-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        Dir(path)
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
-}
 
 // ---- The browser ---------------------------------------------------------------------------------
 
@@ -415,63 +397,20 @@ fn the_browser_check_finds_a_broken_picture_a_console_error_and_an_injected_scri
 
 // ---- `trax grade` writes it ----------------------------------------------------------------------
 
-const ALPHA: &str = "//! Step 01: adding (slides 1-2).\n\n/// Adds.\npub fn add(a: u32, b: u32) -> u32 {\n    // BEGIN SOLUTION\n    a + b\n    // END SOLUTION\n}\n";
-
-/// A course of one step (`add`, a public test file of two tests), as tests/grade.rs lays it out.
-fn course(dir: &Dir) -> PathBuf {
-    let root = dir.0.join("course");
-    let w = |rel: &str, text: &str| {
-        let path = root.join(rel);
-        fs::create_dir_all(path.parent().unwrap()).unwrap();
-        fs::write(path, text).unwrap();
-    };
-    w("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\nresolver = \"3\"\n");
-    w(
-        "steps/01-alpha/Cargo.toml",
-        "[package]\nname = \"step01-alpha\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\ndoctest = false\n",
-    );
-    w("steps/01-alpha/src/lib.rs", ALPHA);
-    w(
-        "steps/01-alpha/tests/add.rs",
-        "#[test]\nfn adds_small_numbers() {\n    assert_eq!(step01_alpha::add(2, 3), 5, \"add(2, 3)\");\n}\n\n#[test]\nfn adds_zero() {\n    assert_eq!(step01_alpha::add(0, 7), 7, \"add(0, 7)\");\n}\n",
-    );
-    w("grading/rubric.toml", "integrated = \"report\"\n\n[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\n");
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let lock = Command::new(cargo).args(["generate-lockfile", "--offline"]).current_dir(&root).output().unwrap();
-    assert!(lock.status.success(), "{}", String::from_utf8_lossy(&lock.stderr));
-    root
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
 #[test]
 fn trax_grade_writes_report_html_beside_results_json() {
-    let dir = Dir::new("grade");
-    let course = course(&dir);
-    // add panics with markup when a is 2, and is right otherwise
+    let dir = Dir::new("report");
+    let course = small_course::course(&dir);
+    // add panics with markup when a is 2, and is right otherwise; step 02 is left out
     let lib =
         ALPHA.replace("a + b", "if a == 2 {\n        panic!(\"{}\", \"<script>alert(1)</script>\");\n    }\n    a + b");
-    let sub = dir.0.join("sub/steps/01-alpha/src/lib.rs");
-    fs::create_dir_all(sub.parent().unwrap()).unwrap();
-    fs::write(&sub, lib).unwrap();
+    let sub = small_course::submission(&dir, "sub", &[("01-alpha", &lib)]);
     let out = dir.0.join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_trax"))
-        .arg("grade")
-        .arg(dir.0.join("sub"))
-        .arg("--out")
-        .arg(&out)
-        .arg("--workspace")
-        .arg(&course)
-        .arg("--work-dir")
-        .arg(course.join("target/grade"))
-        .env("CARGO_TARGET_DIR", course.join("target"))
-        .output()
-        .unwrap();
+    let o = small_course::grade(&course, &sub, &out, &[]);
     assert!(o.status.success(), "{}", text(&o));
     let page = fs::read_to_string(out.join("report.html")).expect("trax grade writes report.html");
-    assert!(page.contains("<strong>2 / 4</strong>"), "the grade, as results.json has it:\n{}", text(&o));
+    // add's 4 points halved, big's 1 point, step 02's 5 lost
+    assert!(page.contains("<strong>3 / 10</strong>"), "the grade, as results.json has it:\n{}", text(&o));
     let failed = page.find("<td>step 01: add: adds small numbers</td>").expect("the failed test");
     let row = &page[page[..failed].rfind("<tr>").unwrap()..failed + page[failed..].find("</tr>").unwrap()];
     assert!(row.contains("FAIL") && row.contains("0 / 2"), "{row}");

@@ -108,9 +108,11 @@ pub fn submission(dir: &Dir, name: &str, steps: &[(&str, &str)]) -> PathBuf {
     root
 }
 
-pub fn grade(course: &Path, submission: &Path, out: &Path, extra: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trax"))
-        .arg("grade")
+/// `trax grade SUBMISSION --out OUT` of `course`, its grading trees and builds in the course's
+/// `target/`, to be given more arguments.
+pub fn grade_command(course: &Path, submission: &Path, out: &Path) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_trax"));
+    cmd.arg("grade")
         .arg(submission)
         .arg("--out")
         .arg(out)
@@ -118,10 +120,12 @@ pub fn grade(course: &Path, submission: &Path, out: &Path, extra: &[&str]) -> Ou
         .arg(course)
         .arg("--work-dir")
         .arg(course.join("target/grade"))
-        .args(extra)
-        .env("CARGO_TARGET_DIR", course.join("target"))
-        .output()
-        .unwrap()
+        .env("CARGO_TARGET_DIR", course.join("target"));
+    cmd
+}
+
+pub fn grade(course: &Path, submission: &Path, out: &Path, extra: &[&str]) -> Output {
+    grade_command(course, submission, out).args(extra).output().unwrap()
 }
 
 pub fn results(out: &Path) -> Value {

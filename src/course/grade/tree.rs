@@ -65,7 +65,7 @@ impl Instructor {
         let mut graded = BTreeMap::new();
         let mut tests: BTreeMap<String, BTreeMap<String, Vec<String>>> = BTreeMap::new();
         for (path, bytes) in &files {
-            let (step, target) = match (test_file(path), grading_file(path)) {
+            let (step, target) = match (step_file(path, "tests"), step_file(path, "grading")) {
                 (Some((step, name)), _) => (step, name.to_string()),
                 (_, Some((step, name))) => (step, grading_target(name)),
                 _ => continue,
@@ -220,20 +220,12 @@ fn step_src(path: &Path) -> Option<&str> {
     (parts.next()?.as_os_str() == "src").then_some(step)
 }
 
-/// `(step, NAME)` of a test file `steps/STEP/tests/NAME.rs` (a test target of its own).
-fn test_file(path: &Path) -> Option<(&str, &str)> {
+/// `(STEP, NAME)` of `steps/STEP/FOLDER/NAME.rs`: a public test file (`tests`, a test target of
+/// its own) or a hidden one (`grading`).
+fn step_file<'a>(path: &'a Path, folder: &str) -> Option<(&'a str, &'a str)> {
     let parts: Vec<&str> = path.components().map(|c| c.as_os_str().to_str()).collect::<Option<_>>()?;
     match parts.as_slice() {
-        ["steps", step, "tests", file] => Some((step, file.strip_suffix(".rs")?)),
-        _ => None,
-    }
-}
-
-/// `(step, NAME)` of `steps/STEP/grading/NAME.rs`.
-fn grading_file(path: &Path) -> Option<(&str, &str)> {
-    let parts: Vec<&str> = path.components().map(|c| c.as_os_str().to_str()).collect::<Option<_>>()?;
-    match parts.as_slice() {
-        ["steps", step, "grading", file] => Some((step, file.strip_suffix(".rs")?)),
+        ["steps", step, f, file] if *f == folder => Some((step, file.strip_suffix(".rs")?)),
         _ => None,
     }
 }
