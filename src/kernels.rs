@@ -361,3 +361,34 @@ fn eyelight(ctx: &mut ThreadContext, px: Pixel) {
         None => ctx.background(),
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::course::manifest::Course;
+
+    /// The registry runs what the course manifest says each step renders with: the step's own
+    /// kernel under its number, its variants after it, nothing the manifest does not list but
+    /// the two diagnostics.
+    #[test]
+    fn the_registry_holds_the_kernels_of_the_course_manifest() {
+        let course = Course::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let all = all();
+        for step in &course.steps {
+            let own = all.iter().find(|e| e.name == step.kernels[0]).unwrap_or_else(|| {
+                panic!("step {}: its kernel {} is not in the registry (src/kernels.rs)", step.number, step.kernels[0])
+            });
+            assert_eq!(own.number, Some(step.number), "{} is step {}'s own kernel", own.name, step.number);
+            for variant in &step.kernels[1..] {
+                let entry = all.iter().find(|e| e.name == *variant).unwrap_or_else(|| {
+                    panic!("step {}: its kernel {variant} is not in the registry (src/kernels.rs)", step.number)
+                });
+                assert_eq!(entry.number, None, "{variant} is a variant: --step takes it by name");
+            }
+        }
+        let listed: Vec<&str> = course.steps.iter().flat_map(|s| s.kernels.iter().map(String::as_str)).collect();
+        let registered: Vec<&str> =
+            all.iter().map(|e| e.name).filter(|n| !["normals", "eyelight"].contains(n)).collect();
+        assert_eq!(registered, listed, "the registry's step kernels, in order, are the manifest's");
+    }
+}

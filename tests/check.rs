@@ -31,10 +31,10 @@ const TODO_TEST: &str = "#[test]\nfn doubles() {\n    assert_eq!(step02_beta::do
 const WRONG: &str = "//! Step 03: halving (slides 7).\n\n/// Halves.\npub fn halve(x: u32) -> u32 {\n    x / 3\n}\n";
 const WRONG_TEST: &str =
     "#[test]\nfn halves() {\n    assert_eq!(step03_gamma::halve(8), 4, \"halve(8): expected 4\");\n}\n";
-const LOOP: &str = "//! Step 04: waiting.\n\n/// Waits.\npub fn wait() {\n    loop {\n        std::thread::sleep(std::time::Duration::from_millis(10));\n    }\n}\n";
+const LOOP: &str = "//! Step 04: waiting (slides 8).\n\n/// Waits.\npub fn wait() {\n    loop {\n        std::thread::sleep(std::time::Duration::from_millis(10));\n    }\n}\n";
 const LOOP_TEST: &str = "#[test]\nfn waits() {\n    step04_delta::wait();\n}\n";
-const BROKEN: &str = "//! Step 05: broken.\n\npub fn broken() -> u32 {\n    \"not a number\"\n}\n";
-const LATER: &str = "//! Step 06: quadrupling.\n\n/// Quadruples.\npub fn quadruple(x: u32) -> u32 {\n    step02_beta::double(step02_beta::double(x))\n}\n";
+const BROKEN: &str = "//! Step 05: broken (slides 9).\n\npub fn broken() -> u32 {\n    \"not a number\"\n}\n";
+const LATER: &str = "//! Step 06: quadrupling (slides 10).\n\n/// Quadruples.\npub fn quadruple(x: u32) -> u32 {\n    step02_beta::double(step02_beta::double(x))\n}\n";
 const LATER_TEST: &str = "#[test]\nfn quadruples() {\n    assert_eq!(step06_zeta::quadruple(1), 4);\n}\n";
 const BROKEN_TEST: &str = "#[test]\nfn builds() {\n    step05_epsilon::broken();\n}\n";
 
@@ -51,7 +51,13 @@ fn workspace(test: &str) -> Workspace {
         ("05-epsilon", BROKEN, BROKEN_TEST),
         ("06-zeta", LATER, LATER_TEST),
     ];
+    let mut course = String::new();
     for (dir, lib, test) in steps {
+        let number: u32 = dir[..2].parse().unwrap();
+        let slides = lib.lines().next().and_then(|l| Some(l.split_once("(slides ")?.1.split_once(')')?.0)).unwrap();
+        course += &format!(
+            "[[step]]\nnumber = {number}\ndir = \"steps/{dir}\"\npackage = \"step{dir}\"\nslides = \"{slides}\"\nkernels = [\"{dir}\"]\ntests = [\"it\"]\n\n"
+        );
         let step = root.join("steps").join(dir);
         fs::create_dir_all(step.join("src")).unwrap();
         fs::create_dir_all(step.join("tests")).unwrap();
@@ -68,6 +74,7 @@ fn workspace(test: &str) -> Workspace {
         fs::write(step.join("src/lib.rs"), lib).unwrap();
         fs::write(step.join("tests/it.rs"), test).unwrap();
     }
+    fs::write(root.join("course.toml"), course).unwrap();
     let lock = cargo().args(["generate-lockfile", "--offline"]).current_dir(&root).output().unwrap();
     assert!(lock.status.success(), "cargo generate-lockfile: {}", String::from_utf8_lossy(&lock.stderr));
     Workspace { root }

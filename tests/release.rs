@@ -121,11 +121,32 @@ fn step_manifest(name: &str) -> String {
     )
 }
 
+/// The course manifest of steps `(number, directory, lesson, test files)`, the slides as each
+/// lesson's first line names them.
+fn course_manifest(steps: &[(u32, &str, &str, &[&str])]) -> String {
+    let mut out = String::new();
+    for (n, dir, lesson, tests) in steps {
+        let first = lesson.lines().next().unwrap_or("");
+        let slides = first
+            .split_once("(slide")
+            .and_then(|(_, rest)| rest.split_once(')'))
+            .map(|(inside, _)| inside.trim_start_matches('s').trim());
+        let slides = slides.map_or(String::new(), |s| format!("slides = \"{s}\"\n"));
+        let tests: Vec<String> = tests.iter().map(|t| format!("\"{t}\"")).collect();
+        out += &format!(
+            "[[step]]\nnumber = {n}\ndir = \"steps/{dir}\"\npackage = \"step{dir}\"\n{slides}kernels = [\"{dir}\"]\ntests = [{}]\n\n",
+            tests.join(", ")
+        );
+    }
+    out
+}
+
 /// A small course workspace: one step whose `lib.rs` is `step01`, and everything a release
 /// must leave out.
 fn workspace(step01: &str) -> TempDir {
     let ws = TempDir::new("ws");
     ws.write("Cargo.toml", ROOT_MANIFEST)
+        .write("course.toml", &course_manifest(&[(1, "01-one", step01, &["public"])]))
         .write("Cargo.lock", LOCK)
         .write(".gitignore", "/target\n*.accum\n")
         .write("README.md", "# The instructor's README\n")
@@ -538,13 +559,21 @@ fn the_student_readme_lists_what_each_step_asks_with_the_released_lines() {
 // --through.
 
 fn three_steps() -> TempDir {
-    let ws = workspace("pub fn one() -> u32 {\n    // BEGIN SOLUTION\n    1\n    // END SOLUTION\n}\n");
+    let one = "pub fn one() -> u32 {\n    // BEGIN SOLUTION\n    1\n    // END SOLUTION\n}\n";
+    let ws = workspace(one);
+    let lesson = |n: u32, name: &str| {
+        format!(
+            "//! Step 0{n}: {name}.\n\npub fn {name}() -> u32 {{\n    // BEGIN SOLUTION\n    {n}00 + {n}\n    // END SOLUTION\n}}\n"
+        )
+    };
+    let (two, three) = (lesson(2, "two"), lesson(3, "three"));
+    ws.write(
+        "course.toml",
+        &course_manifest(&[(1, "01-one", one, &["public"]), (2, "02-two", &two, &[]), (3, "03-three", &three, &[])]),
+    );
     for (n, name) in [(2, "two"), (3, "three")] {
         ws.write(&format!("steps/0{n}-{name}/Cargo.toml"), &step_manifest(&format!("step0{n}-{name}")));
-        ws.write(
-            &format!("steps/0{n}-{name}/src/lib.rs"),
-            &format!("//! Step 0{n}: {name}.\n\npub fn {name}() -> u32 {{\n    // BEGIN SOLUTION\n    {n}00 + {n}\n    // END SOLUTION\n}}\n"),
-        );
+        ws.write(&format!("steps/0{n}-{name}/src/lib.rs"), &lesson(n, name));
     }
     ws
 }
@@ -1057,6 +1086,7 @@ fn a_release_inside_what_it_copies_is_refused() {
 fn buildable(step01: &str) -> TempDir {
     let ws = TempDir::new("buildable");
     ws.write("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\nresolver = \"3\"\n")
+        .write("course.toml", &course_manifest(&[(1, "01-one", step01, &[])]))
         .write("steps/01-one/Cargo.toml", "[package]\nname = \"step01-one\"\nversion = \"0.1.0\"\nedition = \"2024\"\n")
         .write("steps/01-one/src/lib.rs", step01);
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
@@ -1275,7 +1305,7 @@ fn trax_release_writes_the_release_of_the_workspace_it_runs_in() {
     assert!(out.join(LIB).is_file());
 
     // a broken marker: status 1, one line an error, each naming the file and line
-    ws.write(LIB, "pub fn f() {\n    // END SOLUTION\n}\n\npub fn g() {\n    // BEGIN SOLUTION\n");
+    ws.write(LIB, "//! Step 01: the one step (slide 1).\npub fn f() {\n    // END SOLUTION\n}\n\npub fn g() {\n    // BEGIN SOLUTION\n");
     let other = place.path().join("other");
     let o =
         trax(&["release", "--out", other.to_str().unwrap(), "--workspace", ws.path().to_str().unwrap()], place.path());
@@ -1283,7 +1313,7 @@ fn trax_release_writes_the_release_of_the_workspace_it_runs_in() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(
         stderr,
-        format!("error: {LIB}:2: END SOLUTION without a BEGIN SOLUTION\nnothing was written (1 problem)\n"),
+        format!("error: {LIB}:3: END SOLUTION without a BEGIN SOLUTION\nnothing was written (1 problem)\n"),
         "{stderr}"
     );
     assert!(!other.exists());

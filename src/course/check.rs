@@ -20,9 +20,10 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use super::manifest::Course;
 use super::process::{self, Ending, Limits};
-use super::release::{given_or_current, package_name, step_of};
 use super::todo::{Site, TODO_PREFIX};
+use super::workspace::{given_or_current, step_of};
 use crate::error::{Error, Result};
 
 /// `trax check`'s flags.
@@ -46,58 +47,12 @@ pub struct CheckArgs {
     pub watch: bool,
 }
 
-/// A step of the workspace, as `trax check` runs it.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Step {
-    pub number: u32,
-    /// `04-hemisphere-sampling`, the directory under `steps/`.
-    pub dir_name: String,
-    /// `hemisphere-sampling`.
-    pub name: String,
-    /// The crate, for `cargo test -p`.
-    pub package: String,
-    /// The slides the lesson follows, from its first line ("Step 04: ... (slides 24-27)").
-    pub slides: Option<String>,
-}
+pub use super::manifest::Step;
 
-impl Step {
-    /// `steps/04-hemisphere-sampling`.
-    pub fn dir(&self) -> PathBuf {
-        Path::new("steps").join(&self.dir_name)
-    }
-
-    /// Whether `key` names this step: `4`, `04`, `hemisphere-sampling` or `04-hemisphere-sampling`.
-    pub fn is(&self, key: &str) -> bool {
-        key.parse::<u32>().is_ok_and(|n| n == self.number) || key == self.name || key == self.dir_name
-    }
-}
-
-/// The steps of `workspace`: every `steps/NN-name/` with a `Cargo.toml`, in lecture order.
+/// The steps of `workspace`, in lecture order: those of its manifest (`course.toml`), checked
+/// against its files.
 pub fn steps(workspace: &Path) -> Result<Vec<Step>> {
-    let dir = workspace.join("steps");
-    let entries = std::fs::read_dir(&dir).map_err(|e| Error::input(format!("{}: {e}", dir.display())))?;
-    let mut steps = Vec::new();
-    for entry in entries.flatten() {
-        let dir_name = entry.file_name().to_string_lossy().into_owned();
-        let Some((number, name)) = dir_name.split_once('-') else { continue };
-        let Ok(number) = number.parse::<u32>() else { continue };
-        let Ok(manifest) = std::fs::read_to_string(entry.path().join("Cargo.toml")) else { continue };
-        let package = package_name(&manifest).unwrap_or_else(|| dir_name.clone());
-        let lesson = std::fs::read_to_string(entry.path().join("src/lib.rs")).unwrap_or_default();
-        let slides = lesson.lines().next().and_then(slides_of);
-        steps.push(Step { number, name: name.to_string(), dir_name, package, slides });
-    }
-    steps.sort_by_key(|s| s.number);
-    Ok(steps)
-}
-
-/// "24-27" from a lesson's first line, "//! Step 04: ... (slides 24-27), and ...".
-fn slides_of(line: &str) -> Option<String> {
-    let at = line.find("(slide")?;
-    let inside = &line[at + 1..];
-    let inside = &inside[..inside.find(')')?];
-    let numbers = inside.trim_start_matches("slides").trim_start_matches("slide").trim();
-    (!numbers.is_empty()).then(|| numbers.to_string())
+    Ok(Course::load(workspace)?.steps)
 }
 
 /// Where a step stands.
@@ -740,17 +695,6 @@ test slow_one has been running for over 60 seconds
     }
 
     #[test]
-    fn slides_come_from_the_lessons_first_line() {
-        assert_eq!(slides_of("//! Step 04: random directions (slides 24-27), and more").as_deref(), Some("24-27"));
-        assert_eq!(
-            slides_of("//! Step 05: Kajiya path tracing (slides 16-17 and 32-38).").as_deref(),
-            Some("16-17 and 32-38")
-        );
-        assert_eq!(slides_of("//! Step 09: (slide 4)").as_deref(), Some("4"));
-        assert_eq!(slides_of("//! Step 09: no slides"), None);
-    }
-
-    #[test]
     fn a_change_belongs_to_the_step_whose_directory_holds_it() {
         let steps = Path::new("/w/steps");
         assert_eq!(step_of_path(steps, Path::new("/w/steps/04-h/src/lib.rs")), Some(4));
@@ -758,12 +702,5 @@ test slow_one has been running for over 60 seconds
         assert_eq!(step_of_path(steps, Path::new("/w/steps/04-h/target/debug/x")), None);
         assert_eq!(step_of_path(steps, Path::new("/w/src/main.rs")), None);
         assert_eq!(step_of_path(steps, Path::new("/w/steps/notes.txt")), None);
-    }
-
-    #[test]
-    fn a_step_is_named_by_number_or_name() {
-        let s = Step { number: 4, dir_name: "04-h".into(), name: "h".into(), package: "step04-h".into(), slides: None };
-        assert!(s.is("4") && s.is("04") && s.is("h") && s.is("04-h"));
-        assert!(!s.is("5") && !s.is("step04-h2"));
     }
 }

@@ -15,7 +15,9 @@
 pub mod check;
 pub mod figures;
 pub mod grade;
+pub mod manifest;
 pub mod markers;
 pub mod process;
 pub mod release;
 pub mod todo;
+pub mod workspace;

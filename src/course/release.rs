@@ -59,6 +59,7 @@ use std::path::{Component, Path, PathBuf};
 use std::process::Command;
 
 use super::markers::{self, Block};
+use super::workspace::{given_or_current, package_name, step_of};
 use crate::error::{Error, Result};
 
 /// The top-level entries of the workspace that go into a release (those that exist).
@@ -68,6 +69,7 @@ pub const RELEASED: &[&str] = &[
     "Cargo.lock",
     "Cargo.toml",
     "configs",
+    "course.toml",
     "examples",
     "rustfmt.toml",
     "scenes",
@@ -109,17 +111,7 @@ pub struct ReleaseArgs {
     pub workspace: Option<PathBuf>,
 }
 
-/// A step of the course, as the release describes it.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Step {
-    pub number: u32,
-    /// `steps/04-hemisphere-sampling`.
-    pub dir: PathBuf,
-    /// The crate's name, for `cargo test -p`.
-    pub package: String,
-    /// The first line of the lesson (`src/lib.rs`'s first `//!` line).
-    pub title: String,
-}
+pub use super::manifest::Step;
 
 /// A solution block and where it is.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -196,30 +188,6 @@ pub fn run(args: &ReleaseArgs) -> Result<String> {
     Ok(summary(&plan, &args.out))
 }
 
-/// The course workspace a command works on: `given` (its `--workspace`), or the one the
-/// current directory is in.
-pub fn given_or_current(given: Option<&Path>) -> Result<PathBuf> {
-    match given {
-        Some(dir) => Ok(dir.to_path_buf()),
-        None => find_workspace(&std::env::current_dir().map_err(|e| Error::failed(format!("current directory: {e}")))?),
-    }
-}
-
-/// The course workspace `dir` is in: the nearest directory, `dir` or above, with a `Cargo.toml`
-/// that declares a workspace and a `steps/` directory.
-pub fn find_workspace(dir: &Path) -> Result<PathBuf> {
-    for d in dir.ancestors() {
-        let manifest = d.join("Cargo.toml");
-        if d.join("steps").is_dir() && fs::read_to_string(&manifest).is_ok_and(|m| m.contains("[workspace]")) {
-            return Ok(d.to_path_buf());
-        }
-    }
-    Err(Error::usage(format!(
-        "{} is not inside the course's workspace (a Cargo.toml with [workspace] beside steps/); give it with --workspace",
-        dir.display()
-    )))
-}
-
 // ---------------------------------------------------------------------------------------------
 // The plan.
 
@@ -250,7 +218,7 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         collect(workspace, Path::new(name), &ignored, &mut files, &mut left_out, &mut errors)?;
     }
 
-    let steps = find_steps(workspace, &files)?;
+    let steps = super::manifest::Course::load(workspace)?.steps;
     let last = steps.iter().map(|s| s.number).max().unwrap_or(0);
     let through = match through {
         Some(n) if n > last => {
@@ -553,57 +521,6 @@ fn glob(pattern: &str, text: &str) -> bool {
             .strip_prefix(head)
             .is_some_and(|rest| (0..=rest.len()).filter(|&k| rest.is_char_boundary(k)).any(|k| glob(tail, &rest[k..]))),
     }
-}
-
-/// The step a released path belongs to: the number of `steps/NN-name/`.
-pub fn step_of(path: &Path) -> Option<u32> {
-    let mut parts = path.components();
-    if parts.next()?.as_os_str() != "steps" {
-        return None;
-    }
-    let dir = parts.next()?.as_os_str().to_str()?;
-    let (number, name) = dir.split_once('-')?;
-    if name.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
-        return None;
-    }
-    number.parse().ok()
-}
-
-/// The steps: each `steps/NN-name/` with a `Cargo.toml`, in order.
-fn find_steps(workspace: &Path, files: &BTreeMap<PathBuf, File>) -> Result<Vec<Step>> {
-    let mut steps = Vec::new();
-    for name in read_dir_sorted(&workspace.join("steps"))? {
-        let dir = Path::new("steps").join(&name);
-        let Some(number) = step_of(&dir.join("x")) else { continue };
-        let Some(manifest) = files.get(&dir.join("Cargo.toml")) else { continue };
-        let package = package_name(&String::from_utf8_lossy(&manifest.contents)).unwrap_or_else(|| name.clone());
-        let title = files
-            .get(&dir.join("src").join("lib.rs"))
-            .and_then(|f| {
-                String::from_utf8_lossy(&f.contents)
-                    .lines()
-                    .find_map(|l| l.strip_prefix("//!").map(str::trim).filter(|l| !l.is_empty()).map(String::from))
-            })
-            .unwrap_or_default();
-        steps.push(Step { number, dir, package, title });
-    }
-    Ok(steps)
-}
-
-/// The `name = "..."` of a manifest's `[package]` section.
-pub fn package_name(manifest: &str) -> Option<String> {
-    let mut in_package = false;
-    for line in manifest.lines().map(str::trim) {
-        if line.starts_with('[') {
-            in_package = line == "[package]";
-        } else if in_package
-            && let Some(value) = line.strip_prefix("name").map(str::trim_start)
-            && let Some(value) = value.strip_prefix('=')
-        {
-            return Some(value.trim().trim_matches('"').to_string());
-        }
-    }
-    None
 }
 
 /// Whether the release holds `path` (relative), as a file or as a directory of files.
@@ -972,7 +889,7 @@ pub fn student_readme(plan: &Plan) -> String {
             steps,
             "| {:02} | `{}` | {} | `cargo test -p {}` |",
             s.number,
-            slash(&s.dir),
+            slash(&s.path),
             lesson(&s.title),
             s.package
         );

@@ -143,7 +143,7 @@ impl Onb {
 
     #[test]
     fn a_file_under_steps_belongs_to_its_step() {
-        use crate::course::release::step_of;
+        use crate::course::workspace::step_of;
         assert_eq!(step_of(Path::new("steps/04-hemisphere-sampling/src/lib.rs")), Some(4));
         assert_eq!(step_of(Path::new("trax-sim/src/lib.rs")), None);
         assert_eq!(step_of(Path::new("steps/notes/x.rs")), None);

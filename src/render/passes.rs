@@ -17,8 +17,8 @@ use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_tim
 use super::Ending;
 use super::plan::Plan;
 use crate::accumulate;
-use crate::course::release::step_of;
 use crate::course::todo::{Site, TODO_PREFIX, build_workspace, describe_panic};
+use crate::course::workspace::step_of;
 use crate::error::{Error, Result};
 use crate::kernels::Entry;
 

@@ -289,4 +289,25 @@ mod tests {
         let names: std::collections::HashSet<_> = REFERENCES.iter().map(|r| r.name).collect();
         assert_eq!(names.len(), REFERENCES.len(), "two references of the same name");
     }
+
+    /// The course manifest (`course.toml`) lists each reference image under the step whose
+    /// folder holds it, and lists no other.
+    #[test]
+    fn the_course_manifest_lists_the_reference_images() {
+        let path = workspace_root().expect("the workspace").join("course.toml");
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let manifest: toml::Table = text.parse().unwrap();
+        let mut listed = Vec::new();
+        for step in manifest["step"].as_array().unwrap() {
+            let dir = step["dir"].as_str().unwrap().trim_start_matches("steps/").to_string();
+            for name in step.get("references").and_then(|r| r.as_array()).into_iter().flatten() {
+                listed.push((dir.clone(), name.as_str().unwrap().to_string()));
+            }
+        }
+        let mut shipped: Vec<(String, String)> =
+            REFERENCES.iter().map(|r| (r.step.to_string(), r.name.to_string())).collect();
+        listed.sort();
+        shipped.sort();
+        assert_eq!(listed, shipped, "course.toml's references (step folder, name) against REFERENCES");
+    }
 }

@@ -328,7 +328,7 @@ pub fn draw(figure: &Figure, ctx: &Context) -> std::result::Result<Canvas, Strin
 
 /// Runs `trax figures`: returns what it prints.
 pub fn run(args: &FiguresArgs) -> Result<String> {
-    let workspace = crate::course::release::given_or_current(args.workspace.as_deref())?;
+    let workspace = crate::course::workspace::given_or_current(args.workspace.as_deref())?;
     let manifest = args.manifest.clone().unwrap_or_else(|| workspace.join("slides").join("figures.toml"));
     if args.manifest.is_none() && !manifest.is_file() {
         return Err(Error::input(format!(

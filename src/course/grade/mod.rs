@@ -45,7 +45,7 @@ use std::time::{Duration, Instant};
 
 use crate::course::check::{self, Step};
 use crate::course::process::{self, Limits};
-use crate::course::release::given_or_current;
+use crate::course::workspace::given_or_current;
 use crate::error::{Error, Result};
 use rubric::{CourseTests, Group, Rubric};
 use sandbox::Sandbox;
