@@ -39,6 +39,7 @@ enum Command {
     Tonemap(tonemap_cmd::ToneMapArgs),
     /// List the kernels `--step` accepts
     Steps,
+    #[cfg(feature = "instructor")]
     /// Write the student workspace: every step's solutions replaced by todo!() (those of steps
     /// 1 to N kept with --through N), the instructor's files left out
     #[command(after_help = EXIT_STATUS_HELP)]
@@ -48,17 +49,20 @@ enum Command {
     /// to reread. Exit status 0 only when every step checked is done
     #[command(after_help = CHECK_HELP)]
     Check(course::check::CheckArgs),
+    #[cfg(feature = "instructor")]
     /// Grade a submission step by step (each step with the reference solutions of the others),
     /// with the public and the hidden tests, each test file in a sandboxed process with limits;
     /// write results.json in Gradescope's format
     #[command(after_help = EXIT_STATUS_HELP)]
     Grade(Box<course::grade::GradeArgs>),
+    #[cfg(feature = "instructor")]
     /// Make the lecture's figures (slides/figures.toml) as PNGs for slides/src/figures: every
     /// render seeded, every number printed on a figure measured by the run that draws it
     #[command(after_help = FIGURES_HELP)]
     Figures(course::figures::FiguresArgs),
 }
 
+#[cfg(feature = "instructor")]
 const FIGURES_HELP: &str = "The same manifest, workspace and flags give the same bytes on every run, at any \
 thread count. Errors on a figure are measured against the steps' reference images. Then `mdbook serve \
 slides` shows the lecture with them.
@@ -122,8 +126,11 @@ fn run(command: Command) -> Result<()> {
             }
             println!("Wrote {} ({})", args.output.display(), tonemap_cmd::describe(&op));
         }
+        #[cfg(feature = "instructor")]
         Command::Release(args) => print!("{}", course::release::run(&args)?),
+        #[cfg(feature = "instructor")]
         Command::Grade(args) => print!("{}", course::grade::run(&args)?),
+        #[cfg(feature = "instructor")]
         Command::Figures(args) => print!("{}", course::figures::run(&args)?),
         Command::Check(args) => {
             if !course::check::run(&args)? {

@@ -1227,6 +1227,14 @@ fn this_workspace_releases_without_its_solutions_catalogue_or_snapshots() {
     let manifest = released(&plan, "Cargo.toml");
     assert!(!manifest.contains("catalogue"), "{manifest}");
     assert!(!released(&plan, "Cargo.lock").contains("name = \"trax-catalogue\""));
+    // the instructor's commands: neither their sources nor what only they build
+    for gone in release::INSTRUCTOR_ONLY {
+        assert!(!plan.files.keys().any(|p| p.starts_with(gone)), "{gone} is in the release");
+        assert!(root.join(gone).exists(), "{gone} is not in the workspace: INSTRUCTOR_ONLY is stale");
+    }
+    assert!(!manifest.lines().any(|l| l.ends_with(release::INSTRUCTOR_LINE)), "{manifest}");
+    assert!(!manifest.contains("default = [\"instructor\"]") && !manifest.contains("[dev-dependencies]"), "{manifest}");
+    assert!(!manifest.contains("lto") && manifest.contains("incremental = true"), "{manifest}");
     assert!(
         plan.files.keys().any(|p| p.starts_with("trax-sim")) && plan.files.keys().any(|p| p.starts_with("testkit"))
     );

@@ -80,6 +80,22 @@ pub const RELEASED: &[&str] = &[
     "workspace-hack",
 ];
 
+/// What stays out of the released entries because only the instructor runs it: the sources of
+/// `trax release`, `trax grade` and `trax figures` (built behind the root package's
+/// `instructor` feature, which the release's `Cargo.toml` does not have: see
+/// [`student_manifest`]). A student's build compiles none of it and its source is not handed
+/// out.
+pub const INSTRUCTOR_ONLY: &[&str] = &[
+    "src/course/figures",
+    "src/course/grade",
+    "src/course/markers.rs",
+    "src/course/release.rs",
+    "src/course/student-readme.md",
+];
+
+/// The mark that keeps a line of the root `Cargo.toml` out of a release (at the line's end).
+pub const INSTRUCTOR_LINE: &str = "# instructor-only";
+
 /// The file a release carries at its top, which `--force` looks for before it replaces a
 /// directory: only a release is ever replaced.
 pub const STAMP: &str = ".trax-release";
@@ -337,9 +353,14 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
 
     // the manifests and the lock
     let mut dropped_members = Vec::new();
+    let mut dropped_dependencies = BTreeSet::new();
+    let mut root_package = None;
     if let Some(manifest) =
         files.get(Path::new("Cargo.toml")).map(|f| String::from_utf8_lossy(&f.contents).into_owned())
     {
+        root_package = package_name(&manifest);
+        let (manifest, dropped) = student_manifest(&manifest);
+        dropped_dependencies = dropped;
         match reduce_members(&manifest, &files) {
             Ok((text, dropped)) => {
                 files.insert("Cargo.toml".into(), File { contents: text.into_bytes(), executable: false });
@@ -362,7 +383,11 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
                 dropped_packages.insert(name);
             }
         }
-        let pruned = prune_lock(&String::from_utf8_lossy(&lock.contents), &dropped_packages);
+        let mut lock = String::from_utf8_lossy(&lock.contents).into_owned();
+        if let Some(root) = &root_package {
+            lock = drop_dependencies(&lock, root, &dropped_dependencies);
+        }
+        let pruned = prune_lock(&lock, &dropped_packages);
         files.insert("Cargo.lock".into(), File { contents: pruned.into_bytes(), executable: false });
     }
 
@@ -442,6 +467,10 @@ fn collect(
     let meta = fs::metadata(&path).map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
     let name = rel.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     if ignored.matches(rel) {
+        return Ok(());
+    }
+    if INSTRUCTOR_ONLY.iter().any(|p| rel == Path::new(p)) {
+        left_out.push(if meta.is_dir() { format!("{}/", slash(rel)) } else { slash(rel) });
         return Ok(());
     }
     if meta.is_dir() {
@@ -526,6 +555,126 @@ fn glob(pattern: &str, text: &str) -> bool {
 /// Whether the release holds `path` (relative), as a file or as a directory of files.
 fn holds(files: &BTreeMap<PathBuf, File>, path: &Path) -> bool {
     files.contains_key(path) || files.range(path.to_path_buf()..).next().is_some_and(|(p, _)| p.starts_with(path))
+}
+
+/// The root manifest a student gets, and the dependencies it no longer names: every line that
+/// ends in [`INSTRUCTOR_LINE`] left out (the `instructor` feature's place among the defaults,
+/// the dependencies of the root package's tests), and the release profile made for the edit
+/// loop: no whole-program LTO and incremental, so that an edit to a step rebuilds `trax` in
+/// seconds rather than a minute. The feature itself and its optional dependencies stay, so that
+/// the lock stays Cargo's own; off, they are neither fetched nor built, and on, the build fails
+/// for want of the sources the release leaves out.
+pub fn student_manifest(manifest: &str) -> (String, BTreeSet<String>) {
+    let mut out = String::with_capacity(manifest.len());
+    let mut dropped = BTreeSet::new();
+    let mut section = String::new();
+    let mut in_release_profile = false;
+    for line in manifest.split_inclusive('\n') {
+        let trimmed = line.trim();
+        if trimmed.starts_with('[') {
+            section = trimmed.to_string();
+            if in_release_profile {
+                in_release_profile = false;
+            }
+            if section == "[profile.release]" {
+                in_release_profile = true;
+                out.push_str(STUDENT_RELEASE_PROFILE);
+                continue;
+            }
+        }
+        if in_release_profile {
+            continue;
+        }
+        if trimmed.ends_with(INSTRUCTOR_LINE) {
+            if section.ends_with("dependencies]")
+                && let Some(name) = trimmed.split(['=', '.', ' ']).next().filter(|n| !n.is_empty())
+            {
+                dropped.insert(name.to_string());
+            }
+            continue;
+        }
+        out.push_str(line);
+    }
+    let out = without_empty_sections(&out);
+    // a dependency kept on another line (a dev-dependency that is a dependency too) stays
+    let mut section = "";
+    let mut kept = BTreeSet::new();
+    for line in out.lines().map(str::trim) {
+        if line.starts_with('[') {
+            section = line;
+        } else if ["[dependencies]", "[dev-dependencies]", "[build-dependencies]"].contains(&section)
+            && let Some(name) = line.split(['=', '.', ' ']).next()
+        {
+            kept.insert(name.to_string());
+        }
+    }
+    dropped.retain(|d| !kept.contains(d));
+    (out, dropped)
+}
+
+/// `manifest` without the `[features]` and `[...dependencies]` sections that hold nothing but
+/// comments and blanks (all their lines were the instructor's), nor the comments just above them.
+fn without_empty_sections(manifest: &str) -> String {
+    let lines: Vec<&str> = manifest.split_inclusive('\n').collect();
+    let is_header = |l: &str| l.trim_start().starts_with('[');
+    let mut keep = vec![true; lines.len()];
+    for (k, line) in lines.iter().enumerate() {
+        let header = line.trim();
+        if !(is_header(line) && (header == "[features]" || header.ends_with("dependencies]"))) {
+            continue;
+        }
+        let end = (k + 1..lines.len()).find(|&j| is_header(lines[j])).unwrap_or(lines.len());
+        if lines[k + 1..end].iter().any(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')) {
+            continue;
+        }
+        let mut start = k;
+        while start > 0 && lines[start - 1].trim_start().starts_with('#') {
+            start -= 1;
+        }
+        // the blank lines after the section go with it
+        keep[start..end].iter_mut().for_each(|x| *x = false);
+    }
+    lines.iter().zip(keep).filter(|(_, k)| *k).map(|(l, _)| *l).collect()
+}
+
+/// The release profile of a student's release.
+const STUDENT_RELEASE_PROFILE: &str = "[profile.release]
+# For the edit loop: without whole-program LTO and with incremental builds, an edit to a step
+# rebuilds `trax` in a few seconds (the course's own workspace links it with LTO, for speed).
+debug = \"line-tables-only\"
+incremental = true
+";
+
+/// `Cargo.lock` with `dependencies` no longer among those of the workspace package `package`
+/// (the entries themselves stay: [`prune_lock`] drops what nothing reaches any more).
+pub fn drop_dependencies(lock: &str, package: &str, dependencies: &BTreeSet<String>) -> String {
+    if dependencies.is_empty() {
+        return lock.to_string();
+    }
+    let mut out = String::with_capacity(lock.len());
+    let mut in_package = false;
+    let mut in_list = false;
+    for line in lock.split_inclusive('\n') {
+        let trimmed = line.trim();
+        if trimmed == "[[package]]" {
+            in_package = false;
+            in_list = false;
+        } else if trimmed == format!("name = \"{package}\"") {
+            in_package = true;
+        } else if in_package && trimmed == "dependencies = [" {
+            in_list = true;
+        } else if in_list && trimmed == "]" {
+            in_list = false;
+        } else if in_list {
+            // "name", "name version" or "name version (source)"
+            let name = trimmed.trim_end_matches(',').trim_matches('"').split_whitespace().next().unwrap_or("");
+            if dependencies.contains(name) {
+                continue;
+            }
+        }
+        out.push_str(line);
+    }
+    out
 }
 
 /// The root manifest with its `[workspace] members` reduced to what the release holds, and the
