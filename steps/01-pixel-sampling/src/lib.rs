@@ -70,8 +70,9 @@
 //! check: `tests/pixel_centre.rs` compares the centres with the pixels' footprints,
 //! `tests/pixel_offset.rs` checks that the random points stay in their pixel and are uniform
 //! there (also in rendered images), and `tests/jittered_offset.rs` that every stratum gets one
-//! sample and that the samples are uniform within their strata. `tests/provided_shading.rs` tests
-//! the shading this step gives you; it passes before you write anything.
+//! sample and that the samples are uniform within their strata. `tests/provided.rs` tests the
+//! code this step gives you (the shading and [`keep_in_pixel`]); it passes before you write
+//! anything.
 
 use glam::Vec3;
 use trax_sim::layout::header;
