@@ -43,7 +43,7 @@ fn light_triangle() -> [Vec3; 3] {
     wound([Vec3::new(-0.5, 1.0, -0.3), Vec3::new(0.8, 1.2, 0.1), Vec3::new(0.1, 0.9, 0.9)], P, true)
 }
 
-/// Three triangle lights of unequal area (0.06, 0.79, 0.47) around `P`, in directions far apart
+/// Three triangle lights of unequal area (0.08, 1.00, 0.40) around `P`, in directions far apart
 /// as seen from `P` (so that none hides another): a small one and a large one facing `P`, and
 /// one showing `P` its back, which must light nothing.
 fn unequal_triangles() -> [[Vec3; 3]; 3] {

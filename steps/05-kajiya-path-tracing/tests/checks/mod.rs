@@ -96,21 +96,46 @@ pub fn render(
 
 /// Asserts that the mean of `s` lies in `[lo, hi]` widened by the t margin at [`level`]; prints
 /// the outcome and the smallest bias the test detects. `what` names the function under test and
-/// the input.
+/// the input. With `lo == hi` the expectation is one value (a closed form), and the messages
+/// say so rather than print an interval of zero width.
 pub fn assert_mean_within(what: &str, s: &Summary, lo: f64, hi: f64) {
     let m = s.margin(level());
+    let expected = describe_expected(s, lo, hi);
     println!(
-        "{what}: {s}; expected [{lo:.6}, {hi:.6}] ± {m:.2e} (t margin at level {:.1e}); detects a bias of {:.2e} with probability {POWER}",
+        "{what}: {expected}; the t margin at level {:.1e} is {m:.2e} ({:.2} standard errors); detects a bias of {:.2e} with probability {POWER}",
         level(),
+        m / s.se(),
         detectable(s)
     );
     assert!(
         lo - m <= s.mean && s.mean <= hi + m,
-        "{what}: expected a mean in [{lo:.6}, {hi:.6}] ± {m:.2e} (t margin at level {:.1e}, {} estimates), got {:.6}",
-        level(),
-        s.n,
-        s.mean
+        "{what}: {expected}, which is more than the t margin {m:.2e} ({:.2} standard errors, level {:.1e}) away",
+        m / s.se(),
+        level()
     );
+}
+
+/// The expectation `[lo, hi]` and where the mean of `s` lies from it, in words: the expected
+/// value (or interval), the measured mean with its standard error and count, and by how many
+/// standard errors the mean misses the value (or the nearer end of the interval; 0 inside it).
+fn describe_expected(s: &Summary, lo: f64, hi: f64) -> String {
+    let got = format!("got {:.6} ± {:.2e} (one standard error, {} estimates)", s.mean, s.se(), s.n);
+    if lo == hi {
+        let off = s.mean - lo;
+        format!("expected {lo:.6}, {got}: off by {off:+.2e}, {:+.2} standard errors", off / s.se())
+    } else {
+        let off = if s.mean < lo {
+            s.mean - lo
+        } else if s.mean > hi {
+            s.mean - hi
+        } else {
+            0.0
+        };
+        format!(
+            "expected a mean in [{lo:.6}, {hi:.6}], {got}: {:+.2} standard errors outside the interval",
+            off / s.se()
+        )
+    }
 }
 
 /// The red channel of every pixel, after checking that the image is grey (a grey scene must
