@@ -73,6 +73,27 @@
 //! sample and that the samples are uniform within their strata. `tests/provided.rs` tests the
 //! code this step gives you (the shading and [`keep_in_pixel`]); it passes before you write
 //! anything.
+//!
+//! # The machine API you need
+//!
+//! Your three functions are plain arithmetic on the numbers they are given; the library reads
+//! those numbers from the machine (`trax_sim`) for you. To see where they come from:
+//!
+//! - [`ctx.loadf(0, header::INV_XRES)`](trax_sim::context::ThreadContext::loadf): slide 7's
+//!   `loadf(0, 2)`, the `inv_width` your offsets are measured in
+//!   ([`INV_XRES`](trax_sim::layout::header::INV_XRES) and
+//!   [`INV_YRES`](trax_sim::layout::header::INV_YRES) are the header words of 1/width and
+//!   1/height; [`XRES`](trax_sim::layout::header::XRES) and
+//!   [`YRES`](trax_sim::layout::header::YRES) the sizes themselves).
+//! - [`ctx.trax_rand()`](trax_sim::context::ThreadContext::trax_rand): one uniform number in
+//!   `[0, 1)` from the pixel's own stream; the `u1`, `u2` your functions receive.
+//! - [`ctx.camera().make_ray(x, y)`](trax_sim::context::CameraView::make_ray): the camera ray
+//!   through the image-plane point `(x, y)` your sample gives.
+//! - [`ctx.bvh().intersect(&ray)`](trax_sim::context::BvhView::intersect): the closest
+//!   [`Hit`] along the ray, which [`shade`] turns into a colour, and
+//!   [`ctx.image().set(i, j, colour)`](trax_sim::context::ImageView::set) writes the pixel.
+//! - [`Pixel`]: the pixel being shaded, row `i` from the bottom,
+//!   column `j` from the left.
 
 use glam::Vec3;
 use trax_sim::layout::header;

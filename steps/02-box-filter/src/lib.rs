@@ -64,6 +64,26 @@
 //! that the jittered one averages one sample a stratum and is less noisy, and
 //! `tests/filter_weight.rs` that the weights have the shapes above, integrate to one, keep every
 //! sample of the box in its own pixel and spill an edge into the next pixel as they should.
+//!
+//! # The machine API you need
+//!
+//! - [`ctx.num_samples()`](trax_sim::context::ThreadContext::num_samples): `--num-samples`,
+//!   the samples a pixel (header word [`NUM_SAMPLES`](trax_sim::layout::header::NUM_SAMPLES)).
+//! - [`ctx.camera().make_ray(x, y)`](trax_sim::context::CameraView::make_ray): the camera
+//!   [`Ray`] through the image-plane point of a sample, which you hand to
+//!   `shade`.
+//! - Step 01's [`random_sample`] and [`step01_pixel_sampling::jittered_sample`] give the sample
+//!   points; they draw their numbers with
+//!   [`ctx.trax_rand()`](trax_sim::context::ThreadContext::trax_rand).
+//! - [`Pixel`]: the pixel the filter averages for. The kernel, not
+//!   your function, writes the mean with
+//!   [`ctx.image().set`](trax_sim::context::ImageView::set).
+//!
+//! [`Filter::weight`] needs nothing from the machine. The splatting kernels keep their samples
+//! in the heap that starts two words after
+//! [`END_MEMORY`](trax_sim::layout::header::END_MEMORY), with
+//! [`ctx.storef`](trax_sim::context::ThreadContext::storef) and
+//! [`ctx.loadf`](trax_sim::context::ThreadContext::loadf); that part is provided.
 
 use glam::Vec3;
 use step01_pixel_sampling::{pixel_centre, random_sample, shade};

@@ -68,6 +68,15 @@
 //! [`Onb::from_normal`] has `z = n`, is orthonormal and right-handed for every unit normal,
 //! the axes and their neighbours included; and that [`Onb::to_world`] and [`Onb::to_local`]
 //! change coordinates between the frame and the world, each the inverse of the other.
+//!
+//! # The machine API you need
+//!
+//! None: [`smallest_axis`] and the [`Onb`] functions are vector arithmetic on
+//! [`Vec3`] (`cross`, `dot`, `normalize`, `abs`). The provided kernel feeds them
+//! the unit geometric normal of each hit, [`Hit::normal`](trax_sim::ray::Hit::normal), turned
+//! toward the camera by step 01's [`facing_normal`] (the mesh's normal points to whichever side
+//! its triangle's winding gives), from
+//! [`ctx.bvh().intersect(&ray)`](trax_sim::context::BvhView::intersect).
 
 use step01_pixel_sampling::{facing_normal, pixel_centre};
 use trax_sim::prelude::*;

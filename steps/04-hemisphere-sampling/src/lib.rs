@@ -83,6 +83,36 @@
 //! its random numbers in), check each pdf against its formula, the projection against its
 //! definition, and the ambient-occlusion estimate against answers worked out by hand, and they
 //! render the Cornell box with both samplers.
+//!
+//! # The machine API you need
+//!
+//! The samplers take their random numbers from any source of uniform numbers:
+//!
+//! - [`Uniform`], with its one method
+//!   [`rng.uniform()`](trax_sim::rng::Uniform::uniform): the next number, uniform in `[0, 1)`.
+//!   A [`ThreadContext`] is one (each call is a
+//!   [`trax_rand()`](trax_sim::context::ThreadContext::trax_rand)), so a kernel passes `ctx`
+//!   where a sampler asks for `rng`; the tests pass a seeded
+//!   [`TraxRng`](trax_sim::rng::TraxRng).
+//!
+//! [`ambient_visibility`] traces rays:
+//!
+//! - [`Ray::secondary(origin, dir, epsilon)`](trax_sim::ray::Ray::secondary): a ray counted as
+//!   secondary, over `(epsilon, ∞)`. Its [`t_max`](trax_sim::ray::Ray::t_max) is **infinite**:
+//!   the occlusion distance [`AoSettings::distance`] is not applied for you, so set the ray's
+//!   `t_max` field to it yourself, or every wall of the box, however far, counts as an
+//!   occluder.
+//! - [`ctx.epsilon()`](trax_sim::context::ThreadContext::epsilon): `--epsilon` (header word
+//!   [`EPSILON`](trax_sim::layout::header::EPSILON)), the ray's `t_min`.
+//! - [`ctx.bvh().occluded(&ray)`](trax_sim::context::BvhView::occluded): whether anything lies
+//!   on the ray between `t_min` and `t_max`, cheaper than
+//!   [`intersect`](trax_sim::context::BvhView::intersect), which finds the closest hit.
+//!
+//! The provided kernel reads the rest: [`Hit::material`](trax_sim::ray::Hit::material) and
+//! [`ctx.material(id)`](trax_sim::context::ThreadContext::material) for `kd`
+//! ([`Material::kd`](trax_sim::context::Material::kd)), and, in [`scene_size`], the BVH root's
+//! box through [`ctx.loadi(0, header::START_SCENE)`](trax_sim::layout::header::START_SCENE)
+//! and [`ctx.load_vec3`](trax_sim::context::ThreadContext::load_vec3).
 
 use std::f32::consts::{FRAC_1_PI, PI};
 

@@ -179,6 +179,58 @@
 //! emission once. They also check that Russian roulette leaves the mean alone while a minimum
 //! attenuation does not. A test that fails names the function it suspects, the scene, what was
 //! expected and what came.
+//!
+//! # The machine API you need
+//!
+//! Lights:
+//!
+//! - [`ctx.emitters()`](trax_sim::context::ThreadContext::emitters): the emitter list as
+//!   `(address, count)`. Entry `k` is [`EMITTER_WORDS`](trax_sim::layout::EMITTER_WORDS) = 2
+//!   words at `address + 2k`: word 0 the address of the emissive triangle's record (an int,
+//!   [`ctx.loadi`](trax_sim::context::ThreadContext::loadi)), word 1 the running sum of the
+//!   areas of entries `0..=k` (a float, [`ctx.loadf`](trax_sim::context::ThreadContext::loadf)),
+//!   so the last entry's word 1 is the total area `A`. `count` is 0 in a scene without emitters.
+//! - The triangle record at that address: [`TRIANGLE_WORDS`](trax_sim::bvh::TRIANGLE_WORDS) =
+//!   11 words, `p0` in words 0-2, `p1` in 3-5, `p2` in 6-8 (three floats each:
+//!   [`ctx.load_vec3(tri, 0)`](trax_sim::context::ThreadContext::load_vec3), `(tri, 3)`,
+//!   `(tri, 6)`), the triangle's object id in word 9 and its material id in word 10 (an int).
+//!   Its front is the side `(p1 - p0) x (p2 - p0)` points to.
+//! - [`ctx.material_emission(id)`](trax_sim::context::ThreadContext::material_emission): the
+//!   material's emitted radiance `Ke`, and
+//!   [`ctx.material_kd(id)`](trax_sim::context::ThreadContext::material_kd) its `kd`: each in 4
+//!   loads, where [`ctx.material(id)`](trax_sim::context::ThreadContext::material) reads all 16.
+//! - [`ctx.light_intensity()`](trax_sim::context::ThreadContext::light_intensity): the point
+//!   light's intensity; black means the scene has no point light.
+//!   [`ctx.light()`](trax_sim::context::ThreadContext::light) gives its position as well (step
+//!   01's `direct_light` reads it for you).
+//!
+//! Rays and hits:
+//!
+//! - [`ctx.bvh().intersect(&ray)`](trax_sim::context::BvhView::intersect): the closest
+//!   [`Hit`]: its distance [`t`](trax_sim::ray::Hit::t), its
+//!   [`material`](trax_sim::ray::Hit::material) id, and
+//!   [`normal`](trax_sim::ray::Hit::normal), the unit geometric normal of the mesh, **not**
+//!   turned toward the ray (step 01's [`facing_normal`] turns it).
+//!   [`ctx.bvh().occluded(&ray)`](trax_sim::context::BvhView::occluded) only says whether
+//!   something lies on the ray.
+//! - [`Ray::shadow_to(p, y, epsilon)`](trax_sim::ray::Ray::shadow_to): the shadow ray from `p`
+//!   to `y`, over `(epsilon, 1 - epsilon)` in units of the distance (its direction is `y - p`,
+//!   not normalised).
+//! - [`Ray::secondary(origin, dir, epsilon)`](trax_sim::ray::Ray::secondary): a bounce, over
+//!   `(epsilon, ∞)` (its [`t_max`](trax_sim::ray::Ray::t_max) is infinite: a bounce goes as far
+//!   as the scene does), with `epsilon` from
+//!   [`ctx.epsilon()`](trax_sim::context::ThreadContext::epsilon).
+//! - [`ctx.background()`](trax_sim::context::ThreadContext::background): what a camera ray that
+//!   hits nothing shows.
+//!
+//! Settings and random numbers:
+//!
+//! - [`ctx.ray_depth()`](trax_sim::context::ThreadContext::ray_depth): `--ray-depth` (header
+//!   word [`RAY_DEPTH`](trax_sim::layout::header::RAY_DEPTH)), the maximum number of segments.
+//! - [`ctx.trax_rand()`](trax_sim::context::ThreadContext::trax_rand): a uniform number in
+//!   `[0, 1)`. [`termination`] takes any [`Uniform`] source and calls
+//!   [`rng.uniform()`](trax_sim::rng::Uniform::uniform); a `ThreadContext` is one, so the path
+//!   loop passes `ctx`.
 
 use std::f32::consts::FRAC_1_PI;
 

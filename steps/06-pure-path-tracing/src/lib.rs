@@ -100,6 +100,31 @@
 //! behind, against step 05's Cornell box block by block, and under a glass sphere that must
 //! focus light. [`Surface::of`], [`PathCounters`] and the kernel are provided, and so is tone
 //! mapping (the `trax-tonemap` crate, with its own tests).
+//!
+//! # The machine API you need
+//!
+//! [`reflect`], [`refract`] and [`fresnel_dielectric`] are vector arithmetic; [`scatter`] draws
+//! from a [`Uniform`] source
+//! ([`rng.uniform()`](trax_sim::rng::Uniform::uniform); the kernel passes `ctx`). [`radiance`]
+//! reads the machine:
+//!
+//! - [`ctx.bvh().intersect(&ray)`](trax_sim::context::BvhView::intersect): the closest
+//!   [`Hit`]; its [`normal`](trax_sim::ray::Hit::normal) is the mesh's
+//!   geometric one, not turned toward the ray (which side the path is on matters for glass).
+//! - [`ctx.material(id)`](trax_sim::context::ThreadContext::material): the whole
+//!   [`Material`], whose
+//!   [`illum`](trax_sim::context::Material::illum), [`kd`](trax_sim::context::Material::kd),
+//!   [`ks`](trax_sim::context::Material::ks) and [`ni`](trax_sim::context::Material::ni)
+//!   [`Surface::of`] turns into a surface, and whose
+//!   [`emission`](trax_sim::context::Material::emission) is the only light there is.
+//! - [`Ray::new(origin, dir, RayKind::Secondary)`](trax_sim::ray::Ray::new): a bounce over
+//!   `(0, ∞)`, for an origin already lifted off the surface;
+//!   [`ctx.background()`](trax_sim::context::ThreadContext::background) for a camera ray that
+//!   misses.
+//! - [`ctx.ray_depth()`](trax_sim::context::ThreadContext::ray_depth): `--ray-depth`, the
+//!   most segments a path may have.
+//! - [`ctx.count(slot, n)`](trax_sim::context::ThreadContext::count): adds to a counter of the
+//!   report; [`PathCounters`] names the slots.
 
 /// Tone mapping (slides 40-41): the `trax-tonemap` crate, provided with this step.
 pub use trax_tonemap as tonemap;
