@@ -193,8 +193,8 @@ fn render_centres(
         let (x, y) = ((2 * px.j + 1) as f32 / w - 1.0, (2 * px.i + 1) as f32 / h - 1.0);
         let mut sum = Vec3::ZERO;
         for _ in 0..samples {
-            let ray = ctx.camera().make_ray(x, y);
-            sum += shade_occluded(ctx, &ray, |ctx, p, n| visibility(ctx, sampler, p, n, &ao));
+            let centre_ray = ctx.camera().make_ray(x, y);
+            sum += shade_occluded(ctx, &centre_ray, |ctx, p, n| visibility(ctx, sampler, p, n, &ao));
         }
         ctx.image().set(px.i, px.j, sum / samples as f32);
     };

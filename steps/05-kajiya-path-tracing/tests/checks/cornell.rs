@@ -68,8 +68,8 @@ pub fn depth_one_shows_the_light_and_nothing_else(radiance: Radiance) {
     let scene = cornell();
     let reference = |ctx: &mut ThreadContext, px: Pixel| {
         let (x, y) = pixel_centre(px.i, px.j, SIZE, SIZE);
-        let ray = ctx.camera().make_ray(x, y);
-        let c = match ctx.bvh().intersect(&ray) {
+        let centre_ray = ctx.camera().make_ray(x, y);
+        let c = match ctx.bvh().intersect(&centre_ray) {
             Some(hit) => ctx.material(hit.material).emission,
             None => ctx.background(),
         };
@@ -78,9 +78,10 @@ pub fn depth_one_shows_the_light_and_nothing_else(radiance: Radiance) {
     // the mean of --num-samples estimates along the ray through the pixel's centre
     let at_centres = |ctx: &mut ThreadContext, px: Pixel| {
         let (x, y) = pixel_centre(px.i, px.j, SIZE, SIZE);
-        let ray = ctx.camera().make_ray(x, y);
-        let n = ctx.num_samples();
-        let c = (0..n).map(|_| radiance(ctx, &ray, &KajiyaSettings::DEFAULT)).sum::<Vec3>() / n as f32;
+        let centre_ray = ctx.camera().make_ray(x, y);
+        let estimates = ctx.num_samples();
+        let c = (0..estimates).map(|_| radiance(ctx, &centre_ray, &KajiyaSettings::DEFAULT)).sum::<Vec3>()
+            / estimates as f32;
         ctx.image().set(px.i, px.j, c);
     };
     let (expected, _) = render(&scene, SIZE, 1, 1, 0, &reference);
@@ -96,8 +97,9 @@ pub fn depth_one_shows_the_light_and_nothing_else(radiance: Radiance) {
 
     let floor_mask = |ctx: &mut ThreadContext, px: Pixel| {
         let (x, y) = pixel_centre(px.i, px.j, SIZE, SIZE);
-        let ray = ctx.camera().make_ray(x, y);
-        let on_floor = ctx.bvh().intersect(&ray).is_some_and(|h| h.normal.y > 0.99 && ray.at(h.t).y.abs() < 1e-2);
+        let centre_ray = ctx.camera().make_ray(x, y);
+        let on_floor =
+            ctx.bvh().intersect(&centre_ray).is_some_and(|h| h.normal.y > 0.99 && centre_ray.at(h.t).y.abs() < 1e-2);
         ctx.image().set(px.i, px.j, Vec3::splat(on_floor as u32 as f32));
     };
     let (mask, _) = render(&scene, SIZE, 1, 1, 0, &floor_mask);
@@ -141,8 +143,8 @@ pub fn gi_rays_and_more_samples_agree_in_the_box(make: MakeKernel, radiance: Rad
                 let (x, y) = pixel_centre(px.i, px.j, SIZE, SIZE);
                 let (n, mut sum) = (ctx.num_samples(), Vec3::ZERO);
                 for _ in 0..n {
-                    let ray = ctx.camera().make_ray(x, y);
-                    sum += radiance(ctx, &ray, &settings);
+                    let centre_ray = ctx.camera().make_ray(x, y);
+                    sum += radiance(ctx, &centre_ray, &settings);
                 }
                 ctx.image().set(px.i, px.j, sum / n as f32);
             };

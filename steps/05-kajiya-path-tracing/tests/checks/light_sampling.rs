@@ -3,7 +3,7 @@
 //! emitter by area, and the termination rules.
 
 use glam::Vec3;
-use step05_kajiya_path_tracing::{KajiyaSettings, LightChoice, Termination, triangle_area};
+use step05_kajiya_path_tracing::{KajiyaSettings, LightChoice, Termination};
 use trax_sim::prelude::*;
 use trax_sim::rng::TraxRng;
 use trax_sim::scene::{Material, PointLight, Scene, SceneTriangle, View};
@@ -45,12 +45,13 @@ pub fn sample_triangle_is_uniform(sample_triangle: fn(f32, f32) -> (f32, f32)) {
     let mut points = Vec::with_capacity(N);
     for _ in 0..N {
         let (u1, u2) = (rng.next_f32(), rng.next_f32());
-        let (b1, b2) = sample_triangle(u1, u2);
+        let weights = sample_triangle(u1, u2);
+        let (w1, w2) = weights;
         assert!(
-            b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0,
-            "sample_triangle({u1}, {u2}): expected weights b1, b2 >= 0 with b1 + b2 <= 1, got ({b1}, {b2})"
+            w1 >= 0.0 && w2 >= 0.0 && w1 + w2 <= 1.0,
+            "sample_triangle({u1}, {u2}): expected weights b1, b2 >= 0 with b1 + b2 <= 1, got {weights:?}"
         );
-        points.push((b1 as f64, b2 as f64));
+        points.push((w1 as f64, w2 as f64));
     }
     let grid = Grid::unit_square(K);
     let whole = N as f64 * 2.0 / (K * K) as f64;
@@ -69,17 +70,26 @@ pub fn sample_triangle_is_uniform(sample_triangle: fn(f32, f32) -> (f32, f32)) {
     );
 }
 
-/// `triangle_pdf` is one over the area, in any plane and for either winding. Catches: the area
-/// returned instead of its inverse, a pdf of the unit triangle (2) whatever the triangle.
+/// The area of a triangle from the lengths of its sides (Heron's formula, in f64): an answer
+/// that shares no step with the cross product.
+fn heron_area(p0: Vec3, p1: Vec3, p2: Vec3) -> f64 {
+    let (a, b, c) = (p0.distance(p1) as f64, p1.distance(p2) as f64, p2.distance(p0) as f64);
+    let s = (a + b + c) / 2.0;
+    (s * (s - a) * (s - b) * (s - c)).sqrt()
+}
+
+/// `triangle_pdf` is one over the area, in any plane and for either winding (the tilted
+/// triangle's area from Heron's formula). Catches: the area returned instead of its inverse, a
+/// pdf of the unit triangle (2) whatever the triangle.
 pub fn triangle_pdf_is_one_over_the_area(triangle_pdf: fn(Vec3, Vec3, Vec3) -> f32) {
+    let tilted = [Vec3::new(-0.5, 1.0, -0.3), Vec3::new(0.1, 0.9, 0.9), Vec3::new(0.8, 1.2, 0.1)];
     let cases = [
         (Vec3::new(1.0, 1.0, 1.0), Vec3::new(3.0, 1.0, 1.0), Vec3::new(1.0, 1.0, 4.0), 1.0 / 3.0),
         (Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 2.0), 1.0 / 2f32.sqrt()),
         (Vec3::ZERO, Vec3::new(0.0, 2.0, 2.0), Vec3::new(1.0, 0.0, 0.0), 1.0 / 2f32.sqrt()),
-        (Vec3::new(-0.5, 1.0, -0.3), Vec3::new(0.1, 0.9, 0.9), Vec3::new(0.8, 1.2, 0.1), 0.0),
+        (tilted[0], tilted[1], tilted[2], (1.0 / heron_area(tilted[0], tilted[1], tilted[2])) as f32),
     ];
-    for (p0, p1, p2, pdf) in cases {
-        let expected = if pdf > 0.0 { pdf } else { 1.0 / triangle_area(p0, p1, p2) };
+    for (p0, p1, p2, expected) in cases {
         let got = triangle_pdf(p0, p1, p2);
         assert!(
             (got - expected).abs() <= 1e-5 * expected,
@@ -192,22 +202,25 @@ pub type PickEmitter = fn(&mut ThreadContext, i32, i32, f32) -> i32;
 pub fn pick_emitter_picks_by_area(pick_emitter: PickEmitter) {
     const PICKS: u32 = 64;
     let kernel = move |ctx: &mut ThreadContext, px: Pixel| {
-        let (list, count) = ctx.emitters();
+        let (list, entries) = ctx.emitters();
         let mut counts = Vec3::ZERO;
         for _ in 0..PICKS {
-            let u = ctx.trax_rand();
-            let k = pick_emitter(ctx, list, count, u);
+            let u = ctx.uniform();
+            let k = pick_emitter(ctx, list, entries, u);
             assert!(
-                (0..count).contains(&k),
-                "pick_emitter(list, {count}, {u}): expected an index in 0..{count}, got {k}"
+                (0..entries).contains(&k),
+                "pick_emitter(list, {entries}, {u}): expected an index in 0..{entries}, got {k}"
             );
-            let tri = ctx.loadi(list, 2 * k);
-            let area = triangle_area(ctx.load_vec3(tri, 0), ctx.load_vec3(tri, 3), ctx.load_vec3(tri, 6));
-            match area as u32 {
+            // the picked triangle's record, and its area from its vertices
+            let record = ctx.loadi(list + 2 * k, 0);
+            let vertex = |ctx: &mut ThreadContext, v: i32| ctx.load_vec3(record, 3 * v);
+            let (a, b, c) = (vertex(ctx, 0), vertex(ctx, 1), vertex(ctx, 2));
+            let area = heron_area(a, b, c);
+            match area.round() as u32 {
                 1 => counts.x += 1.0,
                 2 => counts.y += 1.0,
                 5 => counts.z += 1.0,
-                _ => panic!("pick_emitter(list, {count}, {u}) gave entry {k}: an emitter of area {area}"),
+                _ => panic!("pick_emitter(list, {entries}, {u}) gave entry {k}: an emitter of area {area}"),
             }
         }
         ctx.image().set(px.i, px.j, counts);
@@ -225,9 +238,9 @@ pub fn pick_emitter_picks_by_area(pick_emitter: PickEmitter) {
     );
 
     let ends = move |ctx: &mut ThreadContext, px: Pixel| {
-        let (list, count) = ctx.emitters();
-        let first = pick_emitter(ctx, list, count, 0.0);
-        let last = pick_emitter(ctx, list, count, 1.0f32.next_down());
+        let (list, entries) = ctx.emitters();
+        let first = pick_emitter(ctx, list, entries, 0.0);
+        let last = pick_emitter(ctx, list, entries, 1.0f32.next_down());
         ctx.image().set(px.i, px.j, Vec3::new(first as f32, last as f32, 0.0));
     };
     let (fb, _) = render(&emitters_scene(), 1, 1, 1, 0, &ends);
