@@ -190,6 +190,9 @@ impl Implementation for Parts {
             image("direct_light::a_point_and_an_area_light_add_up", move || {
                 direct_light::a_point_and_an_area_light_add_up(&make)
             }),
+            image("direct_light::a_floor_seen_from_behind_is_lit_as_from_the_front", move || {
+                direct_light::a_floor_seen_from_behind_is_lit_as_from_the_front(&make)
+            }),
             image("direct_light::depth_one_shows_only_the_lights_seen_directly", move || {
                 direct_light::depth_one_shows_only_the_lights_seen_directly(&make)
             }),
@@ -207,6 +210,9 @@ impl Implementation for Parts {
             }),
             image("furnace::gi_rays_average_the_indirect_light", move || {
                 furnace::gi_rays_average_the_indirect_light(&make)
+            }),
+            image("furnace::a_sphere_seen_from_behind_reflects_as_from_the_front", move || {
+                furnace::a_sphere_seen_from_behind_reflects_as_from_the_front(&make)
             }),
             image("glowing_sphere::emission_counts_once_with_next_event_estimation", move || {
                 glowing_sphere::emission_counts_once_with_next_event_estimation(&make)
@@ -484,6 +490,67 @@ pub mod mutants {
     /// `area_light_estimate` lighting from both sides of a light: `|cos θ_l|`.
     pub fn area_two_sided(parts: &Parts, ctx: &mut ThreadContext, p: Vec3, n: Vec3) -> Vec3 {
         area_light_estimate_with(parts, ctx, p, n, |total, _area| total, f32::abs, true)
+    }
+
+    /// `direct_light_one` taking the area light's cosine, and lifting the shading point, with the
+    /// mesh's normal as it is (`hit.normal`), not turned toward the ray: a surface seen from its
+    /// back is black under the area lights.
+    pub fn direct_light_with_the_mesh_normal(parts: &Parts, ctx: &mut ThreadContext, ray: &Ray, hit: &Hit) -> Vec3 {
+        let has_point = ctx.light_intensity().max_element() > 0.0;
+        let has_area = ctx.emitters().1 > 0;
+        let u = if has_point && has_area { ctx.trax_rand() } else { 0.0 };
+        match (parts.choose_light)(has_point, has_area, u) {
+            LightChoice::Nothing => Vec3::ZERO,
+            LightChoice::Point { probability } => direct_light(ctx, ray, hit) / probability,
+            LightChoice::Area { probability } => {
+                let kd = ctx.material_kd(hit.material);
+                // the mistake: the mesh's normal, which may point away from the ray
+                let n = hit.normal;
+                let p = offset_point(ctx, ray, hit.t, n);
+                kd * FRAC_1_PI * (parts.area_light_estimate)(parts, ctx, p, n) / probability
+            }
+        }
+    }
+
+    /// `continue_path` drawing the bounce around the mesh's normal as it is (`hit.normal`), not
+    /// turned toward the ray: off a surface seen from its back the path goes on through it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn bounce_around_the_mesh_normal(
+        parts: &Parts,
+        ctx: &mut ThreadContext,
+        ray: &Ray,
+        hit: &Hit,
+        attenuation: Vec3,
+        segments: u32,
+        max_depth: u32,
+        settings: &KajiyaSettings,
+    ) -> Vec3 {
+        let (mut ray, mut hit, mut attenuation, mut segments) = (*ray, *hit, attenuation, segments);
+        let mut result = Vec3::ZERO;
+        let epsilon = ctx.epsilon();
+        while segments + 2 <= max_depth {
+            match (parts.termination)(settings, attenuation, segments, ctx) {
+                Termination::Continue { survival } => attenuation /= survival,
+                _ => break,
+            }
+            // the mistake: the mesh's normal, which may point away from the ray
+            let n = hit.normal;
+            let origin = offset_point(ctx, &ray, hit.t, n);
+            let local = sample_cosine_hemisphere(ctx);
+            let dir = hemisphere_direction(&Onb::from_normal(n), local);
+            ray = Ray::secondary(origin, dir, epsilon);
+            segments += 1;
+            let Some(next) = ctx.bvh().intersect(&ray) else {
+                break;
+            };
+            hit = next;
+            let kd = ctx.material_kd(hit.material);
+            if kd.max_element() > 0.0 {
+                result += attenuation * (parts.direct_light_one)(parts, ctx, &ray, &hit);
+            }
+            attenuation *= kd;
+        }
+        result
     }
 
     /// `emitted` giving `ke` whichever side the ray meets.

@@ -79,6 +79,14 @@ fn every_mutant_is_caught() {
         ),
         ("emitted from both sides of a light", Parts { emitted: mutants::emitted_two_sided, ..REFERENCE }),
         (
+            "direct_light_one taking the area light's cosine with the mesh's normal, not turned toward the ray",
+            Parts { direct_light_one: mutants::direct_light_with_the_mesh_normal, ..REFERENCE },
+        ),
+        (
+            "continue_path bouncing around the mesh's normal, not turned toward the ray",
+            Parts { continue_path: mutants::bounce_around_the_mesh_normal, ..REFERENCE },
+        ),
+        (
             "sample_triangle without the square root",
             Parts { sample_triangle: mutants::sample_triangle_without_sqrt, ..REFERENCE },
         ),

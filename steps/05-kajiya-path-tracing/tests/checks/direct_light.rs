@@ -190,6 +190,33 @@ pub fn a_point_and_an_area_light_add_up(make: MakeKernel) {
     assert_mean_within(&what, &s, expected, expected);
 }
 
+/// The floor of [`one_triangle_gives_lamberts_irradiance`] turned over: its triangles wound so
+/// that the mesh's normal points down, away from the camera and the light, and the camera sees
+/// its back. A Lambertian surface reflects alike on both sides, so the mean direct light at `P`
+/// is the same `kd / π` times Lambert's irradiance, with the normal turned toward the ray (up,
+/// the light's side) in the cosine and in the lift of the shading point. Same render: 64 x 64
+/// pixels, 16 samples, 4,096 per-pixel means, one t-test at [`super::level`] that detects a
+/// shift of about 0.4 % with probability 0.99 (printed). Catches: the light's cosine taken with
+/// the mesh's normal as it is (`Hit::normal` is not turned toward the ray), which makes the
+/// floor black, and a shading point lifted to the floor's far side, whose shadow ray the floor
+/// itself blocks.
+pub fn a_floor_seen_from_behind_is_lit_as_from_the_front(make: MakeKernel) {
+    let lights = [light_triangle()];
+    let mut scene = looking_at_p(&lights, NO_POINT_LIGHT);
+    // the floor is the scene's first two triangles
+    for floor in &mut scene.triangles[..2] {
+        floor.p.swap(1, 2);
+        assert!(floor.geometric_normal().y < -0.99, "the test's scene: the floor does not face down");
+    }
+    let what = format!(
+        "the kernel at depth 2 (direct_light_one, area_light_estimate): the floor point {P} seen from behind (the floor's normal points down, away from the camera and the light) under one triangle light {:?} of Ke {KE}, kd {FLOOR_KD}, {SIZE}x{SIZE} pixels, 16 samples, red channel",
+        lights[0]
+    );
+    let s = direct_estimates(&what, &scene, make, 16, 31);
+    let expected = expected_direct(&lights);
+    assert_mean_within(&what, &s, expected, expected);
+}
+
 /// At depth 1 the floor under the lights is black and at depth 2 lit; looking up at a light's
 /// front shows its `Ke` at every depth, looking down at its back shows black. Catches: direct
 /// light added at depth 1, emission seen from behind (two-sided `emitted`), a light that

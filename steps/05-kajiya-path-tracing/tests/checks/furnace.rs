@@ -52,7 +52,21 @@ pub struct Furnace {
 
 impl Furnace {
     pub fn new() -> Furnace {
-        let sphere = UvSphere::new();
+        Furnace::with_sphere(UvSphere::new())
+    }
+
+    /// The same sphere with every facet wound the other way: the mesh's normals point out, and
+    /// from inside, where the camera and the light are, every surface is seen from its back.
+    /// The bounds are those of [`Furnace::new`]: the geometry is the same.
+    pub fn facing_out() -> Furnace {
+        let mut sphere = UvSphere::new();
+        for t in &mut sphere.triangles {
+            t.p.swap(1, 2);
+        }
+        Furnace::with_sphere(sphere)
+    }
+
+    fn with_sphere(sphere: UvSphere) -> Furnace {
         let material = Material { kd: Vec3::splat(KD), ..Material::default_grey() };
         let scene = Scene::in_memory(
             sphere.triangles,
@@ -137,6 +151,24 @@ pub fn russian_roulette_leaves_the_mean_alone(make: MakeKernel) {
             );
         }
     }
+}
+
+/// The furnace with its facets facing out ([`Furnace::facing_out`]), seen from inside: every
+/// vertex of every path is on the back of a triangle. A Lambertian surface reflects alike on
+/// both sides, so without termination rules depth 3 gives `0.5 + 0.25` of the series, within the
+/// mesh's bounds, as the sphere facing in does. Render: 32 x 32 pixels, 8 samples (8,192
+/// paths); without roulette the estimates hardly vary, so the mesh's interval (-0.07 % to
+/// +0.14 %) is the tolerance, widened by the t margin at [`super::level`]. Catches: the bounce
+/// drawn around the mesh's normal as it is (`Hit::normal` is not turned toward the ray), whose
+/// directions leave the sphere through its wall, so the mean stays at the direct light's 0.5;
+/// the bounce's origin lifted to the wall's outside.
+pub fn a_sphere_seen_from_behind_reflects_as_from_the_front(make: MakeKernel) {
+    let furnace = Furnace::facing_out();
+    let depth = 3;
+    let s = furnace.render(make, depth, SAMPLES, NO_ROULETTE, 14);
+    let (lo, hi) = furnace.bounds(depth - 1);
+    let what = format!("{}, every facet facing out (seen from behind)", describe(depth, SAMPLES, &NO_ROULETTE));
+    assert_mean_within(&what, &s, lo, hi);
 }
 
 /// A minimum attenuation of 0.2 stops the path once its attenuation is 0.5³ = 0.125, after the

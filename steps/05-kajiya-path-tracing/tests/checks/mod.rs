@@ -53,10 +53,12 @@ pub const TESTS: &[(&str, usize)] = &[
     ("direct_light::one_triangle_gives_lamberts_irradiance", 1),
     ("direct_light::unequal_triangles_give_the_sum_of_their_irradiances", 1),
     ("direct_light::a_point_and_an_area_light_add_up", 1),
+    ("direct_light::a_floor_seen_from_behind_is_lit_as_from_the_front", 1),
     ("furnace::each_bounce_adds_kd_of_the_light_before_it", 4),
     ("furnace::russian_roulette_leaves_the_mean_alone", 2),
     ("furnace::a_minimum_attenuation_loses_light", 1),
     ("furnace::gi_rays_average_the_indirect_light", 1),
+    ("furnace::a_sphere_seen_from_behind_reflects_as_from_the_front", 1),
     ("glowing_sphere::emission_counts_once_with_next_event_estimation", 3),
     ("glowing_sphere::russian_roulette_keeps_the_glow", 1),
     ("cornell::gi_rays_and_more_samples_agree_in_the_box", 2),
@@ -131,10 +133,12 @@ fn describe_expected(s: &Summary, lo: f64, hi: f64) -> String {
         } else {
             0.0
         };
-        format!(
-            "expected a mean in [{lo:.6}, {hi:.6}], {got}: {:+.2} standard errors outside the interval",
-            off / s.se()
-        )
+        let place = if off == 0.0 {
+            "inside the interval".to_string()
+        } else {
+            format!("{:+.2} standard errors outside the interval", off / s.se())
+        };
+        format!("expected a mean in [{lo:.6}, {hi:.6}], {got}: {place}")
     }
 }
 
