@@ -241,7 +241,7 @@ pub fn all() -> Vec<Entry> {
         Entry {
             number: Some(4),
             name: "hemisphere-sampling",
-            summary: "ambient occlusion with cosine-weighted hemisphere samples in place of the constant ambient",
+            summary: "ambient occlusion: each hit point's visibility of its surroundings as grey, from cosine-weighted hemisphere samples",
             source: Source::Fixed(&step04_hemisphere_sampling::COSINE),
             tonemap: ToneMapKind::Clamp,
             diffuse_only: false,

@@ -15,7 +15,8 @@ use glam::Vec3;
 use step02_box_filter::box_filter;
 use step04_hemisphere_sampling::{
     AoSettings, HemisphereSampler, Onb, cosine_hemisphere_pdf, hemisphere_direction, project_to_hemisphere,
-    sample_cosine_hemisphere, sample_disc_rejection, sample_hemicube_rejection, shade_occluded, uniform_hemisphere_pdf,
+    sample_cosine_hemisphere, sample_disc_rejection, sample_hemicube_rejection, shade_visibility,
+    uniform_hemisphere_pdf,
 };
 use trax_sim::prelude::*;
 
@@ -281,13 +282,12 @@ pub fn visibility(
     if mistake == AoMistake::NotAveraged { sum } else { sum / ao.rays as f32 }
 }
 
-/// The step's kernel (box filter, `direct light + AMBIENT · kd · A + emission`) on `s`, with
-/// `sampler`.
+/// The step's kernel (box filter, the ambient visibility `A` as grey) on `s`, with `sampler`.
 pub fn kernel(s: Step04, sampler: HemisphereSampler) -> impl Kernel {
     move |ctx: &mut ThreadContext, px: Pixel| {
         let ao = AoSettings::for_scene(ctx);
         let color = box_filter(ctx, px, |ctx, ray| {
-            shade_occluded(ctx, ray, |ctx, p, n| visibility(ctx, &s, sampler, p, n, &ao))
+            shade_visibility(ctx, ray, |ctx, p, n| visibility(ctx, &s, sampler, p, n, &ao))
         });
         ctx.image().set(px.i, px.j, color);
     }

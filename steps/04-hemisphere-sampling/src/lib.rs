@@ -68,8 +68,14 @@
 //! [`ambient_visibility`] estimates it with [`AoSettings::rays`] rays: with the cosine sampler
 //! each ray that gets through scores 1, with the uniform one it scores
 //! `cos θ / (π · 1/(2π)) = 2 cos θ`. Both have expectation `A`; the first varies less (the
-//! crate's noise test measures by how much). [`AmbientOcclusion`] shades
-//! `direct light + AMBIENT · kd · A + emission`.
+//! crate's noise test measures by how much).
+//!
+//! [`AmbientOcclusion`] shows `A` itself, as a grey level: white where a point sees its
+//! surroundings open, darker the more nearby geometry closes them off (the corners, the floor
+//! around and under the blocks), whatever the point's colour or its direct light. That is the
+//! picture ambient occlusion is known by. Put into the shading, as
+//! `direct light + AMBIENT · kd · A + emission` ([`shade_occluded`]), it only scales the small
+//! ambient term, and the render would hardly differ from step 01's.
 //!
 //! # Your part
 //!
@@ -108,9 +114,10 @@
 //!   on the ray between `t_min` and `t_max`, cheaper than
 //!   [`intersect`](trax_sim::context::BvhView::intersect), which finds the closest hit.
 //!
-//! The provided kernel reads the rest: [`Hit::material`](trax_sim::ray::Hit::material) and
-//! [`ctx.material(id)`](trax_sim::context::ThreadContext::material) for `kd`
-//! ([`Material::kd`](trax_sim::context::Material::kd)), and, in [`scene_size`], the BVH root's
+//! The provided code reads the rest: [`shade_occluded`] takes `kd`
+//! ([`Material::kd`](trax_sim::context::Material::kd)) from
+//! [`ctx.material(id)`](trax_sim::context::ThreadContext::material) with the hit's
+//! [`Hit::material`](trax_sim::ray::Hit::material), and [`scene_size`] reads the BVH root's
 //! box through [`ctx.loadi(0, header::START_SCENE)`](trax_sim::layout::header::START_SCENE)
 //! and [`ctx.load_vec3`](trax_sim::context::ThreadContext::load_vec3).
 
@@ -257,7 +264,7 @@ pub fn hemisphere_direction(onb: &Onb, local: Vec3) -> Vec3 {
 /// A constant rather than `--ray-depth` (which will count bounces in the path tracer): the pixel
 /// already averages `--num-samples` camera samples, each at a slightly different point, so the
 /// estimate converges with the sample count either way. Eight rays a sample keep the camera ray
-/// and the direct light's shadow ray from dominating the cost of the ambient term.
+/// from dominating the cost of the estimate.
 pub const AO_RAYS: u32 = 8;
 
 /// The occlusion distance as a fraction of the scene's size (the largest side of its bounding
@@ -351,8 +358,8 @@ pub fn ambient_visibility(
 
 // ---- The kernel ------------------------------------------------------------------------------
 
-/// Step 04's kernel: step 01's shading with the constant ambient term replaced by ambient
-/// occlusion, `direct light + AMBIENT · kd · A + emission`, over `--num-samples` random camera
+/// Step 04's kernel: the ambient visibility `A` of the point each camera ray hits, as grey
+/// `(A, A, A)` (the background where the ray hits nothing), over `--num-samples` random camera
 /// samples a pixel averaged by step 02's [`box_filter`]. Each camera sample makes its own
 /// estimate of `A` with [`AO_RAYS`] rays drawn by `sampler`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -367,17 +374,36 @@ pub static COSINE: AmbientOcclusion = AmbientOcclusion { sampler: HemisphereSamp
 pub static UNIFORM: AmbientOcclusion = AmbientOcclusion { sampler: HemisphereSampler::Uniform };
 
 impl AmbientOcclusion {
-    /// The colour seen along the camera ray `ray`: the background if it hits nothing, else
-    /// direct light, the ambient term scaled by the ambient visibility, and emission.
+    /// The grey level seen along the camera ray `ray`: the background if it hits nothing, else
+    /// the ambient visibility `A` of the hit point, in every channel.
     pub fn shade_ray(&self, ctx: &mut ThreadContext, ray: &Ray, ao: &AoSettings) -> Vec3 {
-        shade_occluded(ctx, ray, |ctx, p, n| ambient_visibility(ctx, self.sampler, p, n, ao))
+        shade_visibility(ctx, ray, |ctx, p, n| ambient_visibility(ctx, self.sampler, p, n, ao))
     }
 }
 
-/// The shading of [`AmbientOcclusion::shade_ray`] with the ambient visibility estimated by
-/// `visibility(ctx, p, n)` at the hit point `p` with facing normal `n`: the background if the ray
-/// hits nothing, else `direct light + AMBIENT · kd · A + emission`. The tests shade with it to
-/// judge an estimator of `A` in a whole scene.
+/// The picture of [`AmbientOcclusion::shade_ray`] with the ambient visibility estimated by
+/// `visibility(ctx, p, n)` at the hit point `p` with facing normal `n`: the background if the
+/// ray hits nothing, else `(A, A, A)`. The catalogue renders other estimators of `A` with it.
+pub fn shade_visibility(
+    ctx: &mut ThreadContext,
+    ray: &Ray,
+    mut visibility: impl FnMut(&mut ThreadContext, Vec3, Vec3) -> f32,
+) -> Vec3 {
+    match ctx.bvh().intersect(ray) {
+        Some(hit) => {
+            let n = facing_normal(&hit, ray);
+            Vec3::splat(visibility(ctx, ray.at(hit.t), n))
+        }
+        None => ctx.background(),
+    }
+}
+
+/// Step 01's shading with its constant ambient term scaled by the ambient visibility, which
+/// `visibility(ctx, p, n)` estimates at the hit point `p` with facing normal `n`: the background
+/// if the ray hits nothing, else `direct light + AMBIENT · kd · A + emission`. Ambient
+/// occlusion as a lighting term, beside the kernel's picture of `A` alone
+/// ([`AmbientOcclusion`]); the tests shade with it to judge an estimator of `A` in a whole
+/// scene.
 pub fn shade_occluded(
     ctx: &mut ThreadContext,
     ray: &Ray,
