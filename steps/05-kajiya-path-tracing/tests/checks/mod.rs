@@ -53,10 +53,12 @@ pub const TESTS: &[(&str, usize)] = &[
     ("direct_light::one_triangle_gives_lamberts_irradiance", 1),
     ("direct_light::unequal_triangles_give_the_sum_of_their_irradiances", 1),
     ("direct_light::a_point_and_an_area_light_add_up", 1),
+    ("direct_light::a_floor_seen_from_behind_is_lit_as_from_the_front", 1),
     ("furnace::each_bounce_adds_kd_of_the_light_before_it", 4),
     ("furnace::russian_roulette_leaves_the_mean_alone", 2),
     ("furnace::a_minimum_attenuation_loses_light", 1),
     ("furnace::gi_rays_average_the_indirect_light", 1),
+    ("furnace::a_sphere_seen_from_behind_reflects_as_from_the_front", 1),
     ("glowing_sphere::emission_counts_once_with_next_event_estimation", 3),
     ("glowing_sphere::russian_roulette_keeps_the_glow", 1),
     ("cornell::gi_rays_and_more_samples_agree_in_the_box", 2),
@@ -96,21 +98,48 @@ pub fn render(
 
 /// Asserts that the mean of `s` lies in `[lo, hi]` widened by the t margin at [`level`]; prints
 /// the outcome and the smallest bias the test detects. `what` names the function under test and
-/// the input.
+/// the input. With `lo == hi` the expectation is one value (a closed form), and the messages
+/// say so rather than print an interval of zero width.
 pub fn assert_mean_within(what: &str, s: &Summary, lo: f64, hi: f64) {
     let m = s.margin(level());
+    let expected = describe_expected(s, lo, hi);
     println!(
-        "{what}: {s}; expected [{lo:.6}, {hi:.6}] ± {m:.2e} (t margin at level {:.1e}); detects a bias of {:.2e} with probability {POWER}",
+        "{what}: {expected}; the t margin at level {:.1e} is {m:.2e} ({:.2} standard errors); detects a bias of {:.2e} with probability {POWER}",
         level(),
+        m / s.se(),
         detectable(s)
     );
     assert!(
         lo - m <= s.mean && s.mean <= hi + m,
-        "{what}: expected a mean in [{lo:.6}, {hi:.6}] ± {m:.2e} (t margin at level {:.1e}, {} estimates), got {:.6}",
-        level(),
-        s.n,
-        s.mean
+        "{what}: {expected}, which is more than the t margin {m:.2e} ({:.2} standard errors, level {:.1e}) away",
+        m / s.se(),
+        level()
     );
+}
+
+/// The expectation `[lo, hi]` and where the mean of `s` lies from it, in words: the expected
+/// value (or interval), the measured mean with its standard error and count, and by how many
+/// standard errors the mean misses the value (or the nearer end of the interval; 0 inside it).
+fn describe_expected(s: &Summary, lo: f64, hi: f64) -> String {
+    let got = format!("got {:.6} ± {:.2e} (one standard error, {} estimates)", s.mean, s.se(), s.n);
+    if lo == hi {
+        let off = s.mean - lo;
+        format!("expected {lo:.6}, {got}: off by {off:+.2e}, {:+.2} standard errors", off / s.se())
+    } else {
+        let off = if s.mean < lo {
+            s.mean - lo
+        } else if s.mean > hi {
+            s.mean - hi
+        } else {
+            0.0
+        };
+        let place = if off == 0.0 {
+            "inside the interval".to_string()
+        } else {
+            format!("{:+.2} standard errors outside the interval", off / s.se())
+        };
+        format!("expected a mean in [{lo:.6}, {hi:.6}], {got}: {place}")
+    }
 }
 
 /// The red channel of every pixel, after checking that the image is grey (a grey scene must
