@@ -1,13 +1,22 @@
 //! `trax check [STEP]`: the student's loop. Runs each step's public tests, each step in a
-//! process of its own with a time limit, and says where the student stands, in lecture order:
-//! done, failing (the first failing test and what it said), not started (the first function
-//! still `todo!()`), timed out, or not compiling (the compiler's first errors). Each row names
-//! the slides and the part of the lesson to reread, and the z-map of an image check that failed.
+//! process of its own with a time limit, and says where the student stands, in lecture order
+//! ([`Status`]): done, done with its extra credit left, in progress, not started (the first
+//! function still `todo!()`), blocked by an earlier step (a function of it still `todo!()`, or
+//! it does not compile), failing (the lowest-level failing test and what it said, then the
+//! others), timed out, or not compiling (the compiler's first errors). Each row names the slides
+//! and the function of the lesson to reread, and the z-map of an image check that failed.
 //!
 //! The tests are run with `cargo test -p STEP --locked --no-fail-fast`, built first with
 //! `--no-run` (no time limit: the first build of a workspace takes minutes), then run with the
 //! limit; libtest's plain output is read back (`test NAME ... ok`, the `---- NAME stdout ----`
-//! sections of the failures).
+//! sections of the failures) and judged by [`judge`]: the failures in the order of the step's
+//! test files in the manifest (lowest level first), each `todo!()` placed in the step whose
+//! file holds it.
+//!
+//! `--json` prints a [`Report`]: `workspace`, `checked`, `done` (done with or without extra
+//! credit), and `steps`, one [`StepReport`] a step, whose fields are documented there; `status`
+//! is one of `done`, `done_extra_credit_left`, `in_progress`, `not_started`, `blocked` (with
+//! `blocked_by`, the earlier step's number), `failing`, `timed_out`, `does_not_compile`.
 
 use std::collections::BTreeSet;
 use std::ffi::OsString;
@@ -23,7 +32,7 @@ use serde::Serialize;
 use super::manifest::Course;
 use super::process::{self, Ending, Limits};
 use super::todo::{Site, TODO_PREFIX};
-use super::workspace::{given_or_current, step_of};
+use super::workspace::given_or_current;
 use crate::error::{Error, Result};
 
 /// `trax check`'s flags.
@@ -61,13 +70,23 @@ pub fn steps(workspace: &Path) -> Result<Vec<Step>> {
 pub enum Status {
     /// Every test passes.
     Done,
-    /// Every test that fails hits a `todo!()`.
+    /// Every test that fails hits a `todo!()` of a function the manifest lists as extra credit
+    /// (`extra_credit` in course.toml): the step is done, its extra credit is not.
+    DoneExtraCreditLeft,
+    /// Some of the step's own functions are written and their tests pass; every test that fails
+    /// hits a `todo!()` of the step itself.
+    InProgress,
+    /// Every test that fails hits a `todo!()` of the step itself, and none of its own functions
+    /// is written (no test of one passes).
     NotStarted,
+    /// The tests fail only on an earlier step: a test hits a function of it still `todo!()`, or
+    /// it does not compile (`blocked_by` is its number).
+    Blocked,
     /// A test fails on something other than a `todo!()`.
     Failing,
     /// The tests ran past the time limit and were stopped.
     TimedOut,
-    /// The step (or a step it builds on) does not compile.
+    /// The step does not compile.
     DoesNotCompile,
 }
 
@@ -75,11 +94,19 @@ impl Status {
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Done => "done",
+            Status::DoneExtraCreditLeft => "done (extra credit left)",
+            Status::InProgress => "in progress",
             Status::NotStarted => "not started",
+            Status::Blocked => "blocked",
             Status::Failing => "failing",
             Status::TimedOut => "timed out",
             Status::DoesNotCompile => "does not compile",
         }
+    }
+
+    /// Done, with or without its extra credit: what the exit status counts as done.
+    pub fn is_done(self) -> bool {
+        matches!(self, Status::Done | Status::DoneExtraCreditLeft)
     }
 }
 
@@ -96,7 +123,8 @@ pub struct Todo {
 /// A failing test.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Failure {
-    /// `binary::test`: the test file's name (named after the function it tests) and the test.
+    /// `binary::test`: the test file's name and the test's (which starts with the name of the
+    /// function it checks).
     pub test: String,
     /// What it said: the panic's message, and where.
     pub message: String,
@@ -109,21 +137,52 @@ pub struct StepReport {
     pub name: String,
     pub package: String,
     pub status: Status,
+    /// The earlier step this one waits for, when `status` is `blocked`: a function of it is
+    /// still `todo!()` (`todo` names it) or, when `compile_errors` is set, it does not compile.
+    pub blocked_by: Option<u32>,
     pub passed: usize,
     pub failed: usize,
-    /// The first function hit that is still `todo!()` (in source order).
+    /// The function still `todo!()` to write next: when `blocked`, the earlier step's; else the
+    /// step's own first (in source order), then an earlier step's, then extra credit.
     pub todo: Option<Todo>,
-    /// The first test that failed on something else (in the order cargo ran them).
+    /// The first test that failed on something other than a `todo!()`, lowest level first: in
+    /// the order of the step's test files in the manifest (`tests` in course.toml), then by
+    /// test name.
     pub failure: Option<Failure>,
-    /// The compiler's first errors.
+    /// The other tests that failed on something other than a `todo!()`, in the same order.
+    pub also_failing: Vec<String>,
+    /// The compiler's first errors (the step's own, or, when `blocked`, the earlier step's).
     pub compile_errors: Option<String>,
     /// Tests still running when the time limit stopped them (as far as libtest said).
     pub still_running: Vec<String>,
     /// PNGs an image check wrote on failure: the z-map, the student's render, the reference.
     pub images: Vec<String>,
-    /// What to reread.
+    /// What to reread: the slides, and the doc of the function the first failure checks (or of
+    /// the one still `todo!()`), else the lesson.
     pub reread: String,
     pub seconds: f64,
+}
+
+impl StepReport {
+    fn new(step: &Step) -> StepReport {
+        StepReport {
+            step: step.number,
+            name: step.name.clone(),
+            package: step.package.clone(),
+            status: Status::Done,
+            blocked_by: None,
+            passed: 0,
+            failed: 0,
+            todo: None,
+            failure: None,
+            also_failing: Vec::new(),
+            compile_errors: None,
+            still_running: Vec::new(),
+            images: Vec::new(),
+            reread: String::new(),
+            seconds: 0.0,
+        }
+    }
 }
 
 /// The whole check, for `--json`.
@@ -131,13 +190,14 @@ pub struct StepReport {
 pub struct Report {
     pub workspace: String,
     pub steps: Vec<StepReport>,
+    /// The steps checked that are done, with or without their extra credit.
     pub done: usize,
     pub checked: usize,
 }
 
 /// `trax check`: checks the steps asked for, printing each row as it comes (or the JSON at the
-/// end), then watches if asked. Returns whether every step checked is done (the exit status is
-/// 0 only then).
+/// end), then watches if asked. Returns whether every step checked is done, with or without its
+/// extra credit (the exit status is 0 only then).
 pub fn run(args: &CheckArgs) -> Result<bool> {
     let workspace = given_or_current(args.workspace.as_deref())?;
     let all = steps(&workspace)?;
@@ -158,7 +218,8 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         }
         None => all.clone(),
     };
-    let runner = Runner { workspace: workspace.clone(), timeout: Duration::from_secs(args.timeout.max(1)) };
+    let runner =
+        Runner { workspace: workspace.clone(), timeout: Duration::from_secs(args.timeout.max(1)), steps: all.clone() };
     if !args.json {
         println!(
             "trax check: {} step{} in {}\n",
@@ -176,7 +237,7 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         }
         reports.push(report);
     }
-    let done = reports.iter().filter(|r| r.status == Status::Done).count();
+    let done = reports.iter().filter(|r| r.status.is_done()).count();
     if args.json {
         let report =
             Report { workspace: workspace.display().to_string(), done, checked: reports.len(), steps: reports.clone() };
@@ -185,29 +246,44 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         println!("\n{done} of {} step{} done.", reports.len(), if reports.len() == 1 { "" } else { "s" });
     }
     if args.watch {
-        watch(&runner, &all, &mut reports)?;
+        watch(&runner, &chosen, &mut reports)?;
     }
     Ok(done == reports.len())
 }
 
+/// The failing tests listed by name under the first failure; past this many, a count.
+const ALSO_FAILING_SHOWN: usize = 5;
+
 /// A step's row of the table: the status and its detail, then what to reread.
 pub fn row(r: &StepReport) -> String {
     const INDENT: &str = "                                            ";
-    let mut out = format!("{:02}  {:<20}  {:<16}  ", r.step, r.name, r.status.as_str());
+    let label = match (r.status, r.blocked_by) {
+        (Status::Blocked, Some(n)) if r.compile_errors.is_some() => {
+            format!("blocked by step {n:02} (does not compile)")
+        }
+        (Status::Blocked, Some(n)) => format!("blocked by step {n:02}"),
+        (status, _) => status.as_str().to_string(),
+    };
+    let mut out = format!("{:02}  {:<20}  {:<16}  ", r.step, r.name, label);
     let tests = format!("{} of {} tests pass", r.passed, r.passed + r.failed);
+    let todo = || r.todo.as_ref().map_or_else(|| "a function is still todo!()".to_string(), describe_todo);
     match r.status {
         Status::Done => writeln!(out, "{tests}").unwrap(),
+        Status::DoneExtraCreditLeft => writeln!(out, "{tests}; extra credit left: {}", todo()).unwrap(),
+        Status::InProgress => writeln!(out, "{tests}; next: {}", todo()).unwrap(),
         Status::NotStarted => {
-            let todo = r.todo.as_ref().map_or_else(|| "a function is still todo!()".to_string(), describe_todo);
-            let todo = match r.todo.as_ref().and_then(|t| step_of(Path::new(&t.file))).filter(|&n| n != r.step) {
-                Some(n) => format!("needs step {n:02} first: {todo}"),
-                None => todo,
-            };
-            writeln!(out, "{todo}").unwrap();
+            writeln!(out, "{}", todo()).unwrap();
             if r.passed > 0 {
                 writeln!(out, "{INDENT}{tests}").unwrap();
             }
         }
+        Status::Blocked if r.compile_errors.is_some() => {
+            writeln!(out, "its first errors:").unwrap();
+            for line in r.compile_errors.as_deref().unwrap_or("").lines().take(12) {
+                writeln!(out, "{INDENT}  {line}").unwrap();
+            }
+        }
+        Status::Blocked => writeln!(out, "{tests}; {}", todo()).unwrap(),
         Status::Failing => {
             if let Some(f) = &r.failure {
                 writeln!(out, "{tests}; first failure: {}", f.test).unwrap();
@@ -216,6 +292,13 @@ pub fn row(r: &StepReport) -> String {
                 }
             } else {
                 writeln!(out, "{tests}").unwrap();
+            }
+            if r.also_failing.len() > ALSO_FAILING_SHOWN {
+                writeln!(out, "{INDENT}and {} other tests fail", r.also_failing.len()).unwrap();
+            } else {
+                for test in &r.also_failing {
+                    writeln!(out, "{INDENT}also failing: {test}").unwrap();
+                }
             }
             if let Some(todo) = &r.todo {
                 writeln!(out, "{INDENT}and {}", describe_todo(todo)).unwrap();
@@ -256,7 +339,7 @@ pub fn describe_todo(todo: &Todo) -> String {
     if todo.task.is_empty() {
         format!("{site} is still todo!()")
     } else {
-        format!("{site} is still todo!() ({})", todo.task)
+        format!("{site} is still todo!() ({task})", task = todo.task)
     }
 }
 
@@ -264,6 +347,9 @@ pub fn describe_todo(todo: &Todo) -> String {
 pub struct Runner {
     pub workspace: PathBuf,
     pub timeout: Duration,
+    /// Every step of the course: a `todo!()` or a crate that does not compile is placed in its
+    /// step through them.
+    pub steps: Vec<Step>,
 }
 
 impl Runner {
@@ -280,21 +366,6 @@ impl Runner {
     /// Builds and runs `step`'s tests; `progress` prints what it is doing on stderr.
     pub fn check(&self, step: &Step, progress: bool) -> StepReport {
         let started = Instant::now();
-        let mut report = StepReport {
-            step: step.number,
-            name: step.name.clone(),
-            package: step.package.clone(),
-            status: Status::Done,
-            passed: 0,
-            failed: 0,
-            todo: None,
-            failure: None,
-            compile_errors: None,
-            still_running: Vec::new(),
-            images: Vec::new(),
-            reread: String::new(),
-            seconds: 0.0,
-        };
         if progress {
             eprint!("building step {:02} ...\r", step.number);
         }
@@ -302,9 +373,7 @@ impl Runner {
         build.args(["test", "-p", &step.package, "--locked", "--no-run", "--message-format", "short"]);
         let built = process::run(build, Limits::default());
         if !built.success() {
-            report.status = Status::DoesNotCompile;
-            report.compile_errors = Some(first_errors(&built.output));
-            report.reread = reread(&self.workspace, step, None);
+            let mut report = judge_build(step, &self.steps, &built.output, &self.workspace);
             report.seconds = started.elapsed().as_secs_f64();
             return report;
         }
@@ -318,51 +387,220 @@ impl Runner {
         if progress {
             eprint!("                      \r");
         }
-        let parsed = parse_tests(&ran.output);
-        report.passed = parsed.passed.len();
-        report.failed = parsed.failed.len();
-        let mut todos: Vec<Todo> = Vec::new();
-        let mut failures: Vec<Failure> = Vec::new();
-        for (test, output) in &parsed.failed {
-            report.images.extend(images_in(output));
-            match todo_in(output, &self.workspace) {
-                Some(todo) => todos.push(todo),
-                None => failures.push(Failure { test: test.clone(), message: failure_message(output) }),
-            }
-        }
-        // the z-map first, then the pair it compares
-        let rank = |l: &String| ["z-map: ", "student: ", "reference: "].iter().position(|p| l.starts_with(p));
-        report.images.sort_by(|a, b| (rank(a), a).cmp(&(rank(b), b)));
-        report.images.dedup();
-        // the step's own functions first, in source order, then those of the steps it builds on
-        let own = |t: &Todo| step_of(Path::new(&t.file)) == Some(step.number);
-        todos.sort_by(|a, b| (!own(a), &a.file, a.line).cmp(&(!own(b), &b.file, b.line)));
-        report.todo = todos.into_iter().next();
-        report.failure = failures.into_iter().next();
-        report.status = if timed_out {
-            report.still_running = parsed.still_running;
-            Status::TimedOut
-        } else if report.failure.is_some() {
-            Status::Failing
-        } else if report.todo.is_some() {
-            Status::NotStarted
-        } else if ran.success() && report.passed > 0 {
-            Status::Done
-        } else {
-            // cargo failed without a failing test: a test binary that died (an abort, a stack
-            // overflow) before its summary
-            report.failure = Some(Failure { test: "(a test binary)".into(), message: last_lines(&ran.output, 8) });
-            Status::Failing
-        };
-        let function = report
-            .todo
-            .as_ref()
-            .and_then(|t| t.function.clone())
-            .or_else(|| report.failure.as_ref().and_then(|f| f.test.split("::").next().map(str::to_string)));
-        report.reread = reread(&self.workspace, step, function.as_deref());
+        let run = Run { log: &ran.output, success: ran.success(), timed_out };
+        let mut report = judge(step, &self.steps, run, &self.workspace);
         report.seconds = started.elapsed().as_secs_f64();
         report
     }
+}
+
+/// A finished `cargo test` of a step, as [`judge`] reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct Run<'a> {
+    /// What cargo and the test binaries printed.
+    pub log: &'a str,
+    /// Whether cargo exited with success.
+    pub success: bool,
+    /// Whether the time limit stopped it.
+    pub timed_out: bool,
+}
+
+/// The row of a step that did not build: its own errors, or an earlier step's (`blocked`), as
+/// the `error: could not compile `PACKAGE`` lines of `output` tell.
+pub fn judge_build(step: &Step, steps: &[Step], output: &str, workspace: &Path) -> StepReport {
+    let mut report = StepReport::new(step);
+    report.compile_errors = Some(first_errors(output));
+    let crates = uncompiled_crates(output);
+    let blocker = steps
+        .iter()
+        .filter(|s| s.number != step.number && crates.contains(&s.package))
+        .min_by_key(|s| s.number)
+        .filter(|_| !crates.contains(&step.package));
+    match blocker {
+        Some(earlier) => {
+            report.status = Status::Blocked;
+            report.blocked_by = Some(earlier.number);
+            report.reread = reread(workspace, earlier, None);
+        }
+        None => {
+            report.status = Status::DoesNotCompile;
+            report.reread = reread(workspace, step, None);
+        }
+    }
+    report
+}
+
+/// The packages of cargo's `error: could not compile `NAME` (lib) ...` lines.
+fn uncompiled_crates(output: &str) -> Vec<String> {
+    output
+        .lines()
+        .filter_map(|l| l.strip_prefix("error: could not compile `")?.split_once('`').map(|(name, _)| name.to_string()))
+        .collect()
+}
+
+/// The row of a step whose tests ran: the tests read from the log, the failures ordered lowest
+/// level first (the manifest's order of the step's test files, then the tests' names), each
+/// `todo!()` placed in the step whose file holds it, and the status decided from them.
+pub fn judge(step: &Step, steps: &[Step], run: Run<'_>, workspace: &Path) -> StepReport {
+    let mut report = StepReport::new(step);
+    let parsed = parse_tests(run.log);
+    report.passed = parsed.passed.len();
+    report.failed = parsed.failed.len();
+    let mut failed = parsed.failed.clone();
+    failed.sort_by(|(a, _), (b, _)| {
+        let key = |name: &str| {
+            let (binary, test) = name.split_once("::").unwrap_or(("", name));
+            (step.test_rank(binary), binary.to_string(), test.to_string())
+        };
+        key(a).cmp(&key(b))
+    });
+    // a todo's class: 0 the step's own, 1 an earlier step's, 2 extra credit (anyone's)
+    let owner = |t: &Todo| steps.iter().find(|s| Path::new(&t.file).starts_with(&s.path));
+    let class = |t: &Todo| match owner(t) {
+        Some(s) if t.function.as_deref().is_some_and(|f| s.is_extra_credit(f)) => 2,
+        Some(s) if s.number != step.number => 1,
+        _ => 0,
+    };
+    let mut todos: Vec<Todo> = Vec::new();
+    let mut failures: Vec<Failure> = Vec::new();
+    for (test, output) in &failed {
+        report.images.extend(images_in(output));
+        match todo_in(output, workspace) {
+            Some(todo) => todos.push(todo),
+            None => failures.push(Failure { test: test.clone(), message: failure_message(output) }),
+        }
+    }
+    // the z-map first, then the pair it compares
+    let rank = |l: &String| ["z-map: ", "student: ", "reference: "].iter().position(|p| l.starts_with(p));
+    report.images.sort_by(|a, b| (rank(a), a).cmp(&(rank(b), b)));
+    report.images.dedup();
+    // within a class, the step's own first, in source order
+    let key = |t: &Todo| (class(t), owner(t).is_some_and(|s| s.number != step.number), t.file.clone(), t.line);
+    todos.sort_by_key(key);
+    todos.dedup();
+    let lesson = lesson_functions(workspace, step);
+    let blocker = todos.iter().filter(|t| class(t) == 1).filter_map(owner).min_by_key(|s| s.number);
+    report.status = if run.timed_out {
+        report.still_running = parsed.still_running.clone();
+        Status::TimedOut
+    } else if !failures.is_empty() {
+        Status::Failing
+    } else if let Some(earlier) = blocker {
+        report.blocked_by = Some(earlier.number);
+        Status::Blocked
+    } else if !todos.is_empty() && todos.iter().all(|t| class(t) == 2) {
+        Status::DoneExtraCreditLeft
+    } else if !todos.is_empty() {
+        let students = student_functions(workspace, step);
+        if own_work_passes(step, &parsed.passed, &lesson, students.as_deref()) {
+            Status::InProgress
+        } else {
+            Status::NotStarted
+        }
+    } else if run.success && report.passed > 0 {
+        Status::Done
+    } else {
+        // cargo failed without a failing test: a test binary that died (an abort, a stack
+        // overflow) before its summary
+        failures.push(Failure { test: "(a test binary)".into(), message: last_lines(run.log, 8) });
+        Status::Failing
+    };
+    report.todo = match report.blocked_by {
+        Some(n) => todos.iter().find(|t| class(t) == 1 && owner(t).is_some_and(|s| s.number == n)).cloned(),
+        None => todos.first().cloned(),
+    };
+    let mut failures = failures.into_iter();
+    report.failure = failures.next();
+    report.also_failing = failures.map(|f| f.test).collect();
+    report.reread = match (report.status, &report.failure, report.blocked_by) {
+        (Status::Failing, Some(f), _) => {
+            let checked = checked_function(&f.test, &lesson).or_else(|| named_function(&f.message, &lesson));
+            reread(workspace, step, checked.as_deref())
+        }
+        (Status::Blocked, _, Some(n)) => {
+            let earlier = steps.iter().find(|s| s.number == n).unwrap_or(step);
+            reread(workspace, earlier, report.todo.as_ref().and_then(|t| t.function.as_deref()))
+        }
+        (Status::TimedOut, _, _) => {
+            let checked = report.still_running.first().and_then(|t| checked_function(t, &lesson));
+            reread(workspace, step, checked.as_deref())
+        }
+        _ => reread(workspace, step, report.todo.as_ref().and_then(|t| t.function.as_deref())),
+    };
+    report
+}
+
+/// The function of the lesson (`lesson`, the names of its `fn`s) that `test` (`binary::name`)
+/// checks: the longest whose name the test's starts with (`sample_disc_rejection` for
+/// `sample_disc_rejection_is_uniform`), else the one the test file is named after.
+pub fn checked_function(test: &str, lesson: &[String]) -> Option<String> {
+    let (binary, name) = test.split_once("::").unwrap_or(("", test));
+    let name = name.rsplit("::").next().unwrap_or(name);
+    lesson
+        .iter()
+        .filter(|f| name == f.as_str() || name.strip_prefix(f.as_str()).is_some_and(|rest| rest.starts_with('_')))
+        .max_by_key(|f| f.len())
+        .or_else(|| lesson.iter().find(|f| f.as_str() == binary))
+        .cloned()
+}
+
+/// The longest function of the lesson named, as a whole word, in a failure's message.
+fn named_function(message: &str, lesson: &[String]) -> Option<String> {
+    let words: BTreeSet<&str> =
+        message.split(|c: char| !(c.is_alphanumeric() || c == '_')).filter(|w| !w.is_empty()).collect();
+    lesson.iter().filter(|f| words.contains(f.as_str())).max_by_key(|f| f.len()).cloned()
+}
+
+/// The names of the `fn`s of `step`'s lesson (its `src/lib.rs`).
+fn lesson_functions(workspace: &Path, step: &Step) -> Vec<String> {
+    let source = std::fs::read_to_string(workspace.join(step.dir()).join("src/lib.rs")).unwrap_or_default();
+    let mut names: Vec<String> = source.lines().filter_map(fn_name).collect();
+    names.sort();
+    names.dedup();
+    names
+}
+
+/// `NAME` of a line of code declaring `fn NAME` (after `pub`, `const`, ...), not in a comment.
+fn fn_name(line: &str) -> Option<String> {
+    let code = line.split("//").next()?;
+    let mut words = code.split(|c: char| !(c.is_alphanumeric() || c == '_')).filter(|w| !w.is_empty());
+    words.by_ref().find(|w| *w == "fn")?;
+    words.next().map(str::to_string)
+}
+
+/// The functions a release asks the student to write in `step`: the list under "### Step NN"
+/// of the workspace's README.md ("- `NAME` (FILE:LINE): ..."), which `trax release` writes.
+/// `None` when the README has no such section (the instructor's tree, say).
+fn student_functions(workspace: &Path, step: &Step) -> Option<Vec<String>> {
+    let readme = std::fs::read_to_string(workspace.join("README.md")).ok()?;
+    student_functions_in(&readme, step.number)
+}
+
+fn student_functions_in(readme: &str, number: u32) -> Option<Vec<String>> {
+    let heading = format!("### Step {number:02}:");
+    let mut lines = readme.lines().skip_while(|l| !l.starts_with(&heading));
+    lines.next()?;
+    let names = lines
+        .take_while(|l| !l.starts_with('#'))
+        .filter_map(|l| l.strip_prefix("- `")?.split_once('`').map(|(name, _)| name))
+        .map(|name| name.rsplit("::").next().unwrap_or(name).to_string())
+        .collect();
+    Some(names)
+}
+
+/// Whether a passing test of the step's own test files checks one of the student's functions
+/// (`students`, when known; without the list, any passing test of those files counts): the
+/// step is under way, not untouched. Tests of provided code (step 01's `shade`) pass from the
+/// start and show nothing.
+fn own_work_passes(step: &Step, passed: &[String], lesson: &[String], students: Option<&[String]>) -> bool {
+    passed.iter().any(|test| {
+        let binary = test.split_once("::").map_or("", |(b, _)| b);
+        step.tests.iter().any(|t| t == binary)
+            && match students {
+                None => true,
+                Some(names) => checked_function(test, lesson).is_some_and(|f| names.contains(&f)),
+            }
+    })
 }
 
 /// The tests of a `cargo test` log.
@@ -535,47 +773,71 @@ fn last_lines(text: &str, n: usize) -> String {
     lines[lines.len().saturating_sub(n)..].join("\n")
 }
 
-/// What to reread for `step`: its slides, and the doc of `function` (the one still to write, or
-/// the one the failing test is named after) if the step's lesson has it, else the lesson.
+/// What to reread for `step`: its slides, and the doc of `function` (the one the first failure
+/// checks, or the one still to write) if the step's lesson has it, else the lesson.
 fn reread(workspace: &Path, step: &Step, function: Option<&str>) -> String {
     let lesson = step.dir().join("src/lib.rs");
     let slides = step.slides.as_ref().map_or_else(String::new, |s| format!("slides {s}, and "));
-    let has = |f: &str| {
-        std::fs::read_to_string(workspace.join(&lesson)).is_ok_and(|source| source.contains(&format!("fn {f}(")))
-    };
-    match function.filter(|f| has(f)) {
+    let functions = lesson_functions(workspace, step);
+    match function.filter(|f| functions.iter().any(|g| g == f)) {
         Some(f) => format!("{slides}the doc of `{f}` in {}", lesson.display()),
         None => format!("{slides}the lesson at the top of {} (its section \"Your part\")", lesson.display()),
     }
 }
 
-/// `--watch`: checks a step again whenever a file under its directory changes, and prints its
-/// row. Runs until the process is stopped.
-fn watch(runner: &Runner, steps: &[Step], reports: &mut Vec<StepReport>) -> Result<()> {
+/// How long the file system must be quiet after a change before the step is checked again: an
+/// editor's save (a write, a rename, a removal) is one change.
+const SETTLE: Duration = Duration::from_millis(300);
+
+/// Whether a file system event changes what a step's tests see: data written, a file created,
+/// removed or renamed. Opening, reading and closing a file, and its times or permissions
+/// changing, are not changes (the check itself reads every source).
+pub fn is_change(kind: &notify::EventKind) -> bool {
+    use notify::EventKind;
+    use notify::event::ModifyKind;
+    match kind {
+        EventKind::Create(_) | EventKind::Remove(_) => true,
+        EventKind::Modify(ModifyKind::Data(_) | ModifyKind::Name(_) | ModifyKind::Any) => true,
+        EventKind::Modify(_) | EventKind::Access(_) | EventKind::Any | EventKind::Other => false,
+    }
+}
+
+/// `--watch`: checks a step of `watched` (the steps asked for) again when a file under its
+/// directory changes, and prints its row. Changes are collected until they settle, so a burst
+/// is one check; those that come during a check make at most one more. Runs until the process
+/// is stopped.
+fn watch(runner: &Runner, watched: &[Step], reports: &mut Vec<StepReport>) -> Result<()> {
     use notify::{RecursiveMode, Watcher};
-    let (tx, rx) = mpsc::channel();
+    let dir = runner.workspace.join("steps");
+    let (tx, rx) = mpsc::channel::<Vec<u32>>();
+    let steps_dir = dir.clone();
     let mut watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
-        if let Ok(event) = event {
-            let _ = tx.send(event.paths);
+        if let Ok(event) = event
+            && is_change(&event.kind)
+        {
+            let steps: Vec<u32> = event.paths.iter().filter_map(|p| step_of_path(&steps_dir, p)).collect();
+            if !steps.is_empty() {
+                let _ = tx.send(steps);
+            }
         }
     })
     .map_err(|e| Error::failed(format!("cannot watch steps/: {e}")))?;
-    let dir = runner.workspace.join("steps");
     watcher
         .watch(&dir, RecursiveMode::Recursive)
         .map_err(|e| Error::failed(format!("cannot watch {}: {e}", dir.display())))?;
     println!("\nwatching {} (Ctrl-C to stop)", dir.display());
     loop {
         let Ok(first) = rx.recv() else { return Ok(()) };
-        let mut paths = first;
+        let mut changed: BTreeSet<u32> = first.into_iter().collect();
         // let a burst of events (an editor's save) settle
-        while let Ok(more) = rx.recv_timeout(Duration::from_millis(300)) {
-            paths.extend(more);
+        loop {
+            match rx.recv_timeout(SETTLE) {
+                Ok(more) => changed.extend(more),
+                Err(mpsc::RecvTimeoutError::Timeout) => break,
+                Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(()),
+            }
         }
-        let mut changed: Vec<&Step> =
-            steps.iter().filter(|s| paths.iter().any(|p| step_of_path(&dir, p) == Some(s.number))).collect();
-        changed.dedup();
-        for step in changed {
+        for step in watched.iter().filter(|s| changed.contains(&s.number)) {
             println!("\n{} changed: checking step {:02} again", step.dir().display(), step.number);
             let report = runner.check(step, std::io::stderr().is_terminal());
             print!("{}", row(&report));
@@ -583,7 +845,7 @@ fn watch(runner: &Runner, steps: &[Step], reports: &mut Vec<StepReport>) -> Resu
                 Some(slot) => *slot = report,
                 None => reports.push(report),
             }
-            let done = reports.iter().filter(|r| r.status == Status::Done).count();
+            let done = reports.iter().filter(|r| r.status.is_done()).count();
             println!("{done} of {} steps done.", reports.len());
         }
     }
@@ -702,5 +964,305 @@ test slow_one has been running for over 60 seconds
         assert_eq!(step_of_path(steps, Path::new("/w/steps/04-h/target/debug/x")), None);
         assert_eq!(step_of_path(steps, Path::new("/w/src/main.rs")), None);
         assert_eq!(step_of_path(steps, Path::new("/w/steps/notes.txt")), None);
+    }
+
+    /// A workspace of two steps, each function still `todo!()`: step 01's `helper` (line 3) and
+    /// `extra` (line 6, extra credit), step 02's `split` (3), `halve` (6) and `bonus` (9, extra
+    /// credit). Step 02's test files are `split` (the helper's, lower level) then `halve`, the
+    /// reverse of the alphabetical order cargo runs them in.
+    struct Course2 {
+        root: PathBuf,
+        steps: Vec<Step>,
+    }
+
+    impl Drop for Course2 {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.root);
+        }
+    }
+
+    fn course2(name: &str) -> Course2 {
+        let root = std::env::temp_dir().join(format!("trax-check-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        for dir in ["steps/01-a/src", "steps/02-b/src"] {
+            std::fs::create_dir_all(root.join(dir)).unwrap();
+        }
+        std::fs::write(
+            root.join("steps/01-a/src/lib.rs"),
+            "//! Step 01: a (slides 1).\npub fn helper(x: u32) -> u32 {\n    todo!(\"step 01: help\")\n}\npub fn extra(x: u32) -> u32 {\n    todo!(\"step 01: extra\")\n}\n",
+        )
+        .unwrap();
+        std::fs::write(
+            root.join("steps/02-b/src/lib.rs"),
+            "//! Step 02: b (slides 2).\npub fn split(x: u32) -> u32 {\n    todo!(\"step 02: split\")\n}\npub fn halve(x: u32) -> u32 {\n    todo!(\"step 02: halve\")\n}\npub fn bonus() {\n    todo!(\"step 02: bonus\")\n}\n",
+        )
+        .unwrap();
+        let manifest = "[[step]]\nnumber = 1\ndir = \"steps/01-a\"\npackage = \"p1\"\nslides = \"1\"\nkernels = [\"a\"]\ntests = [\"helper\", \"extra\"]\nextra_credit = [\"extra\"]\n\n\
+            [[step]]\nnumber = 2\ndir = \"steps/02-b\"\npackage = \"p2\"\nslides = \"2\"\nkernels = [\"b\"]\ntests = [\"split\", \"halve\"]\nextra_credit = [\"bonus\"]\n";
+        let steps = Course::parse(manifest).unwrap().steps;
+        Course2 { root, steps }
+    }
+
+    const OK: &str = "ok";
+
+    /// A `todo!()` hit at `file:line`.
+    fn todo_at(file: &str, line: usize, task: &str) -> String {
+        format!("{file}:{line}:5:\nnot yet implemented: {task}")
+    }
+
+    /// A libtest log of test files in the order given (cargo's, alphabetical), each test `OK` or
+    /// failing with the panic given (`place:\nmessage`).
+    fn log(files: &[(&str, &[(&str, &str)])]) -> String {
+        let mut out = String::from("    Finished `test` profile [unoptimized] target(s) in 0.1s\n");
+        for (file, tests) in files {
+            let _ = write!(
+                out,
+                "     Running tests/{file}.rs (target/debug/deps/{file}-0123)\n\nrunning {} tests\n",
+                tests.len()
+            );
+            for (name, outcome) in tests.iter() {
+                let _ = writeln!(out, "test {name} ... {}", if *outcome == OK { "ok" } else { "FAILED" });
+            }
+            let failed: Vec<&(&str, &str)> = tests.iter().filter(|(_, o)| *o != OK).collect();
+            if !failed.is_empty() {
+                out.push_str("\nfailures:\n\n");
+                for (name, panic) in &failed {
+                    let _ = write!(
+                        out,
+                        "---- {name} stdout ----\n\nthread '{name}' panicked at {panic}\nnote: run with `RUST_BACKTRACE=1` environment variable to display a backtrace\n\n"
+                    );
+                }
+                out.push_str("\nfailures:\n");
+                for (name, _) in &failed {
+                    let _ = writeln!(out, "    {name}");
+                }
+            }
+            let _ =
+                write!(out, "\ntest result: ok. {} passed; {} failed\n\n", tests.len() - failed.len(), failed.len());
+        }
+        out
+    }
+
+    fn judged(c: &Course2, step: u32, log: &str) -> StepReport {
+        let run = Run { log, success: !log.contains("FAILED"), timed_out: false };
+        judge(&c.steps[step as usize - 1], &c.steps, run, &c.root)
+    }
+
+    #[test]
+    fn the_lowest_level_failure_comes_first_whatever_order_cargo_ran_the_files_in() {
+        let c = course2("order");
+        let wrong = |m: &str| format!("steps/02-b/tests/checks.rs:9:5:\n{m}");
+        let log = log(&[
+            (
+                "halve",
+                &[
+                    ("halve_of_8_is_4", &wrong("halve(8): expected 4, got 2")),
+                    ("halve_of_0_is_0", &wrong("expected 0")),
+                ],
+            ),
+            ("split", &[("split_nine_in_three", &wrong("split(9, 3): expected 3")), ("split_zero", OK)]),
+        ]);
+        let r = judged(&c, 2, &log);
+        assert_eq!(r.status, Status::Failing);
+        assert_eq!((r.passed, r.failed), (1, 3));
+        let first = r.failure.as_ref().unwrap();
+        assert_eq!(first.test, "split::split_nine_in_three");
+        assert_eq!(first.message, "split(9, 3): expected 3\n(at steps/02-b/tests/checks.rs:9:5)");
+        assert_eq!(r.also_failing, ["halve::halve_of_0_is_0", "halve::halve_of_8_is_4"]);
+        assert_eq!(r.reread, "slides 2, and the doc of `split` in steps/02-b/src/lib.rs");
+        let table = row(&r);
+        assert!(table.contains("1 of 4 tests pass; first failure: split::split_nine_in_three"), "{table}");
+        assert!(table.contains("also failing: halve::halve_of_0_is_0\n"), "{table}");
+        assert!(table.contains("also failing: halve::halve_of_8_is_4\n"), "{table}");
+        assert!(!table.contains("todo"), "{table}");
+
+        // a test not named after its function: the function its message names, else the lesson
+        let lesson = lesson_functions(&c.root, &c.steps[1]);
+        assert_eq!(lesson, ["bonus", "halve", "split"]);
+        assert_eq!(checked_function("halve::halve_of_8_is_4", &lesson).as_deref(), Some("halve"));
+        assert_eq!(checked_function("halve::halves", &lesson).as_deref(), Some("halve"), "the file's name");
+        assert_eq!(checked_function("kernel::halves", &lesson), None);
+        let log = self::log(&[(
+            "kernel",
+            &[("renders", &wrong("the kernel: split(4, 2) returned 7")), ("renders_again", &wrong("no"))],
+        )]);
+        let r = judged(&c, 2, &log);
+        assert_eq!(r.failure.as_ref().unwrap().test, "kernel::renders");
+        assert_eq!(r.reread, "slides 2, and the doc of `split` in steps/02-b/src/lib.rs");
+        let r = judged(&c, 2, &log.replace("split(4, 2)", "it"));
+        assert_eq!(
+            r.reread,
+            "slides 2, and the lesson at the top of steps/02-b/src/lib.rs (its section \"Your part\")"
+        );
+    }
+
+    #[test]
+    fn many_other_failures_are_counted() {
+        let c = course2("many");
+        let wrong = "steps/02-b/tests/checks.rs:9:5:\nwrong".to_string();
+        let names: Vec<String> = (0..8).map(|k| format!("halve_{k}")).collect();
+        let tests: Vec<(&str, &str)> = names.iter().map(|n| (n.as_str(), wrong.as_str())).collect();
+        let r = judged(&c, 2, &log(&[("halve", &tests)]));
+        assert_eq!(r.also_failing.len(), 7);
+        let table = row(&r);
+        assert!(table.contains("first failure: halve::halve_0") && table.contains("and 7 other tests fail"), "{table}");
+        assert!(!table.contains("also failing"), "{table}");
+    }
+
+    #[test]
+    fn a_step_held_up_by_an_earlier_steps_todo_is_blocked_by_it() {
+        let c = course2("blocked");
+        let log = log(&[
+            ("halve", &[("halve_of_8_is_4", &todo_at("steps/02-b/src/lib.rs", 6, "step 02: halve"))]),
+            ("split", &[("split_nine", &todo_at("steps/01-a/src/lib.rs", 3, "step 01: help")), ("split_zero", OK)]),
+        ]);
+        let r = judged(&c, 2, &log);
+        assert_eq!((r.status, r.blocked_by), (Status::Blocked, Some(1)));
+        assert_eq!(r.todo.as_ref().and_then(|t| t.function.as_deref()), Some("helper"));
+        assert_eq!(r.reread, "slides 1, and the doc of `helper` in steps/01-a/src/lib.rs");
+        let table = row(&r);
+        assert!(
+            table.starts_with("02  b                     blocked by step 01  1 of 3 tests pass; `helper` in steps/01-a/src/lib.rs:3 is still todo!() (step 01: help)\n"),
+            "{table}"
+        );
+        let json = serde_json::to_value(&r).unwrap();
+        assert_eq!((json["status"].as_str(), json["blocked_by"].as_u64()), (Some("blocked"), Some(1)));
+        // a failure of its own comes first
+        let r = judged(&c, 2, &log.replace("not yet implemented: step 02: halve", "wrong"));
+        assert_eq!((r.status, r.blocked_by), (Status::Failing, None));
+    }
+
+    #[test]
+    fn a_step_whose_own_functions_are_partly_written_is_in_progress() {
+        let c = course2("progress");
+        let halve = todo_at("steps/02-b/src/lib.rs", 6, "step 02: halve");
+        let log = log(&[
+            ("halve", &[("halve_of_8_is_4", &halve), ("halve_of_0_is_0", &halve)]),
+            ("split", &[("split_nine", OK), ("split_zero", OK)]),
+        ]);
+        let r = judged(&c, 2, &log);
+        assert_eq!(r.status, Status::InProgress);
+        assert_eq!(serde_json::to_value(r.status).unwrap(), "in_progress");
+        assert_eq!(r.todo.as_ref().and_then(|t| t.function.as_deref()), Some("halve"));
+        let table = row(&r);
+        assert!(
+            table.contains("in progress       2 of 4 tests pass; next: `halve` in steps/02-b/src/lib.rs:6 is still todo!() (step 02: halve)"),
+            "{table}"
+        );
+        assert!(table.contains("reread: slides 2, and the doc of `halve` in steps/02-b/src/lib.rs"), "{table}");
+
+        // the release's README says which functions are the student's: tests of others (of
+        // provided code) pass from the start and show no progress
+        std::fs::write(
+            c.root.join("README.md"),
+            "## What to write\n\n### Step 02: b\n\n- `halve` (steps/02-b/src/lib.rs:6): halve\n\n## Running\n",
+        )
+        .unwrap();
+        assert_eq!(judged(&c, 2, &log).status, Status::NotStarted);
+        std::fs::write(
+            c.root.join("README.md"),
+            "### Step 02: b\n\n- `split` (steps/02-b/src/lib.rs:3): x\n- `halve` (steps/02-b/src/lib.rs:6): y\n",
+        )
+        .unwrap();
+        assert_eq!(judged(&c, 2, &log).status, Status::InProgress);
+        assert_eq!(
+            student_functions_in("### Step 02: b\n\n- `Filter::weight` (f:1): w\n### Step 03: c\n- `x` (f:2): x\n", 2),
+            Some(vec!["weight".to_string()])
+        );
+        assert_eq!(student_functions_in("# README\n", 2), None);
+    }
+
+    #[test]
+    fn a_step_with_no_function_written_is_not_started() {
+        let c = course2("fresh");
+        let log = log(&[
+            ("halve", &[("halve_of_8_is_4", &todo_at("steps/02-b/src/lib.rs", 6, "step 02: halve"))]),
+            ("split", &[("split_nine", &todo_at("steps/02-b/src/lib.rs", 3, "step 02: split"))]),
+        ]);
+        let r = judged(&c, 2, &log);
+        assert_eq!(r.status, Status::NotStarted);
+        assert_eq!(serde_json::to_value(r.status).unwrap(), "not_started");
+        assert_eq!(r.todo.as_ref().and_then(|t| t.function.as_deref()), Some("split"), "the first in source order");
+        assert!(
+            row(&r).contains("not started       `split` in steps/02-b/src/lib.rs:3 is still todo!()"),
+            "{}",
+            row(&r)
+        );
+        // a step with no earlier step: its own todo!()s
+        let r = judged(
+            &c,
+            1,
+            &self::log(&[("helper", &[("helper_helps", &todo_at("steps/01-a/src/lib.rs", 3, "step 01: help"))])]),
+        );
+        assert_eq!((r.status, r.blocked_by), (Status::NotStarted, None));
+    }
+
+    #[test]
+    fn a_step_left_with_its_extra_credit_alone_is_done() {
+        let c = course2("extra");
+        let log = log(&[
+            (
+                "halve",
+                &[("halve_of_8_is_4", OK), ("bonus_works", &todo_at("steps/02-b/src/lib.rs", 9, "step 02: bonus"))],
+            ),
+            ("split", &[("split_nine", OK), ("split_extra", &todo_at("steps/01-a/src/lib.rs", 6, "step 01: extra"))]),
+        ]);
+        let r = judged(&c, 2, &log);
+        assert_eq!(r.status, Status::DoneExtraCreditLeft);
+        assert!(r.status.is_done() && Status::Done.is_done() && !Status::InProgress.is_done());
+        assert_eq!(serde_json::to_value(r.status).unwrap(), "done_extra_credit_left");
+        assert_eq!(r.todo.as_ref().and_then(|t| t.function.as_deref()), Some("bonus"), "the step's own first");
+        let table = row(&r);
+        assert!(
+            table.contains(
+                "done (extra credit left)  2 of 4 tests pass; extra credit left: `bonus` in steps/02-b/src/lib.rs:9"
+            ),
+            "{table}"
+        );
+        // with another of its functions still todo!(), it is not done
+        let log = self::log(&[
+            ("halve", &[("halve_of_8_is_4", &todo_at("steps/02-b/src/lib.rs", 6, "step 02: halve"))]),
+            ("split", &[("split_nine", OK), ("split_extra", &todo_at("steps/02-b/src/lib.rs", 9, "step 02: bonus"))]),
+        ]);
+        let r = judged(&c, 2, &log);
+        assert_eq!(r.status, Status::InProgress);
+        assert_eq!(r.todo.as_ref().and_then(|t| t.function.as_deref()), Some("halve"));
+    }
+
+    #[test]
+    fn a_step_that_does_not_compile_because_an_earlier_one_does_not_is_blocked() {
+        let c = course2("build");
+        let output = "steps/01-a/src/lib.rs:3:5: error[E0308]: mismatched types\nerror: could not compile `p1` (lib) due to 1 previous error\n";
+        let r = judge_build(&c.steps[1], &c.steps, output, &c.root);
+        assert_eq!((r.status, r.blocked_by), (Status::Blocked, Some(1)));
+        assert_eq!(r.compile_errors.as_deref(), Some("steps/01-a/src/lib.rs:3:5: error[E0308]: mismatched types"));
+        let table = row(&r);
+        assert!(
+            table.starts_with("02  b                     blocked by step 01 (does not compile)  its first errors:\n"),
+            "{table}"
+        );
+        assert!(table.contains("reread: slides 1, and the lesson at the top of steps/01-a/src/lib.rs"), "{table}");
+        let r = judge_build(&c.steps[1], &c.steps, &output.replace("`p1`", "`p2`"), &c.root);
+        assert_eq!((r.status, r.blocked_by), (Status::DoesNotCompile, None));
+        let r = judge_build(&c.steps[0], &c.steps, output, &c.root);
+        assert_eq!((r.status, r.blocked_by), (Status::DoesNotCompile, None));
+    }
+
+    #[test]
+    fn only_writes_creations_removals_and_renames_are_changes() {
+        use notify::EventKind;
+        use notify::event::{
+            AccessKind, AccessMode, CreateKind, DataChange, MetadataKind, ModifyKind, RemoveKind, RenameMode,
+        };
+        assert!(is_change(&EventKind::Create(CreateKind::File)));
+        assert!(is_change(&EventKind::Remove(RemoveKind::File)));
+        assert!(is_change(&EventKind::Modify(ModifyKind::Data(DataChange::Content))));
+        assert!(is_change(&EventKind::Modify(ModifyKind::Name(RenameMode::Both))));
+        assert!(is_change(&EventKind::Modify(ModifyKind::Any)));
+        assert!(!is_change(&EventKind::Access(AccessKind::Open(AccessMode::Any))));
+        assert!(!is_change(&EventKind::Access(AccessKind::Read)));
+        assert!(!is_change(&EventKind::Access(AccessKind::Close(AccessMode::Write))));
+        assert!(!is_change(&EventKind::Modify(ModifyKind::Metadata(MetadataKind::AccessTime))));
+        assert!(!is_change(&EventKind::Other));
     }
 }
