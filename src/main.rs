@@ -43,9 +43,10 @@ enum Command {
     /// 1 to N kept with --through N), the instructor's files left out
     #[command(after_help = EXIT_STATUS_HELP)]
     Release(course::release::ReleaseArgs),
-    /// Run each step's tests and say where it stands: done, failing (the first failing test),
-    /// not started (the first function still todo!()), timed out or not compiling; with what
-    /// to reread. Exit status 0 only when every step checked is done
+    /// Run each step's tests and say where it stands: done (or done with its extra credit
+    /// left), in progress, not started (the first function still todo!()), blocked by an
+    /// earlier step, failing (the lowest-level failing test first), timed out or not compiling;
+    /// with what to reread. Exit status 0 only when every step checked is done
     #[command(after_help = CHECK_HELP)]
     Check(course::check::CheckArgs),
     /// Grade a submission step by step (each step with the reference solutions of the others),
@@ -70,8 +71,15 @@ const CHECK_HELP: &str = "Each step's tests run in a process of their own (cargo
 first, then given --timeout seconds. A failing image check names the blocks that differ and the \
 PNGs it wrote (the z-map: red where your render is brighter than the reference, blue where darker).
 
-Exit status: 0 every step checked is done, 1 a step is not done (or the check could not run), 2 a \
-bad command line.";
+Statuses: done; done (extra credit left), every failing test hits a todo!() of extra credit; in \
+progress, some of the step's functions written and passing, others still todo!(); not started; \
+blocked by step NN, an earlier step's function still todo!() (or that step does not compile); \
+failing, the lowest-level failing test first (the order of course.toml's test files), the others \
+listed under it; timed out; does not compile. --watch checks the steps asked for again when a \
+file of theirs is written, created, removed or renamed (reading one is no change).
+
+Exit status: 0 every step checked is done (with or without its extra credit), 1 a step is not done \
+(or the check could not run), 2 a bad command line.";
 
 const MERGE_HELP: &str = "The files must come from the same render (scene files, kernel and its options, size, \
 depth, epsilon, background, seed, --pass-samples, trax version: an error names the setting that differs), \

@@ -51,7 +51,8 @@ pub struct CheckArgs {
     /// Print the results as JSON (one object, `steps` in lecture order) instead of the table
     #[arg(long, conflicts_with = "watch")]
     pub json: bool,
-    /// After checking, watch steps/ and check again the step whose files change (Ctrl-C stops)
+    /// After checking, watch steps/ and check again a step asked for whose files change:
+    /// written, created, removed or renamed (Ctrl-C stops)
     #[arg(long)]
     pub watch: bool,
 }
