@@ -69,8 +69,14 @@ fn workspace(test: &str) -> Workspace {
         let number: u32 = dir[..2].parse().unwrap();
         let slides = lib.lines().next().and_then(|l| Some(l.split_once("(slides ")?.1.split_once(')')?.0)).unwrap();
         let files: Vec<String> = tests.iter().map(|(file, _)| format!("\"{file}\"")).collect();
+        // the student's functions: every `pub fn` of the lesson
+        let functions: Vec<String> = lib
+            .lines()
+            .filter_map(|l| l.strip_prefix("pub fn ")?.split('(').next().map(|f| format!("\"{f}\"")))
+            .collect();
         course += &format!(
-            "[[step]]\nnumber = {number}\ndir = \"steps/{dir}\"\npackage = \"step{dir}\"\nslides = \"{slides}\"\nkernels = [\"{dir}\"]\ntests = [{}]\n\n",
+            "[[step]]\nnumber = {number}\ndir = \"steps/{dir}\"\npackage = \"step{dir}\"\nslides = \"{slides}\"\nkernels = [\"{dir}\"]\nfunctions = [{}]\ntests = [{}]\n\n",
+            functions.join(", "),
             files.join(", ")
         );
         let step = root.join("steps").join(dir);

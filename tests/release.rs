@@ -133,8 +133,25 @@ fn course_manifest(steps: &[(u32, &str, &str, &[&str])]) -> String {
             .map(|(inside, _)| inside.trim_start_matches('s').trim());
         let slides = slides.map_or(String::new(), |s| format!("slides = \"{s}\"\n"));
         let tests: Vec<String> = tests.iter().map(|t| format!("\"{t}\"")).collect();
+        // the functions with a solution block: the nearest `fn NAME` above each BEGIN
+        let lines: Vec<&str> = lesson.lines().collect();
+        let mut functions: Vec<String> = Vec::new();
+        for (k, line) in lines.iter().enumerate() {
+            if !line.trim().starts_with("// BEGIN SOLUTION") {
+                continue;
+            }
+            let name = lines[..k].iter().rev().find_map(|l| {
+                let code = l.split("//").next()?;
+                let rest = code.split_once("fn ")?.1;
+                Some(rest.split(|c: char| !(c.is_alphanumeric() || c == '_')).next()?.to_string())
+            });
+            if let Some(name) = name.filter(|n| !functions.contains(&format!("\"{n}\""))) {
+                functions.push(format!("\"{name}\""));
+            }
+        }
         out += &format!(
-            "[[step]]\nnumber = {n}\ndir = \"steps/{dir}\"\npackage = \"step{dir}\"\n{slides}kernels = [\"{dir}\"]\ntests = [{}]\n\n",
+            "[[step]]\nnumber = {n}\ndir = \"steps/{dir}\"\npackage = \"step{dir}\"\n{slides}kernels = [\"{dir}\"]\nfunctions = [{}]\ntests = [{}]\n\n",
+            functions.join(", "),
             tests.join(", ")
         );
     }

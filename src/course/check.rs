@@ -492,12 +492,7 @@ pub fn judge(step: &Step, steps: &[Step], run: Run<'_>, workspace: &Path) -> Ste
     } else if !todos.is_empty() && todos.iter().all(|t| class(t) == 2) {
         Status::DoneExtraCreditLeft
     } else if !todos.is_empty() {
-        let students = student_functions(workspace, step);
-        if own_work_passes(step, &parsed.passed, &lesson, students.as_deref()) {
-            Status::InProgress
-        } else {
-            Status::NotStarted
-        }
+        if own_work_passes(step, &parsed.passed, &lesson) { Status::InProgress } else { Status::NotStarted }
     } else if run.success && report.passed > 0 {
         Status::Done
     } else {
@@ -569,38 +564,13 @@ fn fn_name(line: &str) -> Option<String> {
     words.next().map(str::to_string)
 }
 
-/// The functions a release asks the student to write in `step`: the list under "### Step NN"
-/// of the workspace's README.md ("- `NAME` (FILE:LINE): ..."), which `trax release` writes.
-/// `None` when the README has no such section (the instructor's tree, say).
-fn student_functions(workspace: &Path, step: &Step) -> Option<Vec<String>> {
-    let readme = std::fs::read_to_string(workspace.join("README.md")).ok()?;
-    student_functions_in(&readme, step.number)
-}
-
-fn student_functions_in(readme: &str, number: u32) -> Option<Vec<String>> {
-    let heading = format!("### Step {number:02}:");
-    let mut lines = readme.lines().skip_while(|l| !l.starts_with(&heading));
-    lines.next()?;
-    let names = lines
-        .take_while(|l| !l.starts_with('#'))
-        .filter_map(|l| l.strip_prefix("- `")?.split_once('`').map(|(name, _)| name))
-        .map(|name| name.rsplit("::").next().unwrap_or(name).to_string())
-        .collect();
-    Some(names)
-}
-
 /// Whether a passing test of the step's own test files checks one of the student's functions
-/// (`students`, when known; without the list, any passing test of those files counts): the
-/// step is under way, not untouched. Tests of provided code (step 01's `shade`) pass from the
+/// (the manifest's `functions`): the step is under way, not untouched. Tests of provided code (step 01's `shade`) pass from the
 /// start and show nothing.
-fn own_work_passes(step: &Step, passed: &[String], lesson: &[String], students: Option<&[String]>) -> bool {
+fn own_work_passes(step: &Step, passed: &[String], lesson: &[String]) -> bool {
     passed.iter().any(|test| {
         let binary = test.split_once("::").map_or("", |(b, _)| b);
-        step.tests.iter().any(|t| t == binary)
-            && match students {
-                None => true,
-                Some(names) => checked_function(test, lesson).is_some_and(|f| names.contains(&f)),
-            }
+        step.tests.iter().any(|t| t == binary) && checked_function(test, lesson).is_some_and(|f| step.is_students(&f))
     })
 }
 
@@ -998,8 +968,8 @@ test slow_one has been running for over 60 seconds
             "//! Step 02: b (slides 2).\npub fn split(x: u32) -> u32 {\n    todo!(\"step 02: split\")\n}\npub fn halve(x: u32) -> u32 {\n    todo!(\"step 02: halve\")\n}\npub fn bonus() {\n    todo!(\"step 02: bonus\")\n}\n",
         )
         .unwrap();
-        let manifest = "[[step]]\nnumber = 1\ndir = \"steps/01-a\"\npackage = \"p1\"\nslides = \"1\"\nkernels = [\"a\"]\ntests = [\"helper\", \"extra\"]\nextra_credit = [\"extra\"]\n\n\
-            [[step]]\nnumber = 2\ndir = \"steps/02-b\"\npackage = \"p2\"\nslides = \"2\"\nkernels = [\"b\"]\ntests = [\"split\", \"halve\"]\nextra_credit = [\"bonus\"]\n";
+        let manifest = "[[step]]\nnumber = 1\ndir = \"steps/01-a\"\npackage = \"p1\"\nslides = \"1\"\nkernels = [\"a\"]\nfunctions = [\"helper\", \"extra\"]\ntests = [\"helper\", \"extra\"]\nextra_credit = [\"extra\"]\n\n\
+            [[step]]\nnumber = 2\ndir = \"steps/02-b\"\npackage = \"p2\"\nslides = \"2\"\nkernels = [\"b\"]\nfunctions = [\"split\", \"halve\", \"bonus\"]\ntests = [\"split\", \"halve\"]\nextra_credit = [\"bonus\"]\n";
         let steps = Course::parse(manifest).unwrap().steps;
         Course2 { root, steps }
     }
@@ -1152,25 +1122,13 @@ test slow_one has been running for over 60 seconds
         );
         assert!(table.contains("reread: slides 2, and the doc of `halve` in steps/02-b/src/lib.rs"), "{table}");
 
-        // the release's README says which functions are the student's: tests of others (of
-        // provided code) pass from the start and show no progress
-        std::fs::write(
-            c.root.join("README.md"),
-            "## What to write\n\n### Step 02: b\n\n- `halve` (steps/02-b/src/lib.rs:6): halve\n\n## Running\n",
-        )
-        .unwrap();
+        // the manifest says which functions are the student's: tests of others (of provided
+        // code) pass from the start and show no progress
+        let mut c = c;
+        c.steps[1].functions = vec!["halve".into(), "bonus".into()];
         assert_eq!(judged(&c, 2, &log).status, Status::NotStarted);
-        std::fs::write(
-            c.root.join("README.md"),
-            "### Step 02: b\n\n- `split` (steps/02-b/src/lib.rs:3): x\n- `halve` (steps/02-b/src/lib.rs:6): y\n",
-        )
-        .unwrap();
+        c.steps[1].functions = vec!["split".into(), "halve".into(), "bonus".into()];
         assert_eq!(judged(&c, 2, &log).status, Status::InProgress);
-        assert_eq!(
-            student_functions_in("### Step 02: b\n\n- `Filter::weight` (f:1): w\n### Step 03: c\n- `x` (f:2): x\n", 2),
-            Some(vec!["weight".to_string()])
-        );
-        assert_eq!(student_functions_in("# README\n", 2), None);
     }
 
     #[test]

@@ -37,6 +37,9 @@ pub struct Step {
     pub slides: Option<String>,
     /// The names `trax render --step` accepts for the step: its own kernel first.
     pub kernels: Vec<String>,
+    /// The functions the student writes (`pixel_offset`, `Onb::from_normal`): those whose
+    /// bodies are solution blocks in the course's workspace.
+    pub functions: Vec<String>,
     /// The step's test files (`tests/NAME.rs`), lowest level first.
     pub tests: Vec<String>,
     /// The student's functions that are extra credit.
@@ -69,9 +72,18 @@ impl Step {
 
     /// Whether `function` (`weight` or `Filter::weight`) is one of the step's extra credit.
     pub fn is_extra_credit(&self, function: &str) -> bool {
-        let last = |f: &str| f.rsplit("::").next().unwrap_or(f).to_string();
-        self.extra_credit.iter().any(|e| last(e) == last(function))
+        self.extra_credit.iter().any(|e| last_segment(e) == last_segment(function))
     }
+
+    /// Whether `function` (`from_normal` or `Onb::from_normal`) is one the student writes.
+    pub fn is_students(&self, function: &str) -> bool {
+        self.functions.iter().any(|e| last_segment(e) == last_segment(function))
+    }
+}
+
+/// `weight` of `Filter::weight`.
+pub fn last_segment(path: &str) -> &str {
+    path.rsplit("::").next().unwrap_or(path)
 }
 
 #[derive(Deserialize)]
@@ -216,10 +228,15 @@ impl Course {
                 errors.push(format!("step {n}: tests lists {f}, but {}/tests/{f}.rs is missing", step.path.display()));
             }
             let sources = rust_sources(&dir.join("src"));
-            for f in &step.extra_credit {
-                let name = f.rsplit("::").next().unwrap_or(f);
+            for f in &step.functions {
+                let name = last_segment(f);
                 if !sources.iter().any(|s| s.contains(&format!("fn {name}("))) {
-                    errors.push(format!("step {n}: extra_credit {f}: no `fn {name}(` in {}/src", step.path.display()));
+                    errors.push(format!("step {n}: functions: {f}: no `fn {name}(` in {}/src", step.path.display()));
+                }
+            }
+            for f in &step.extra_credit {
+                if !step.is_students(f) {
+                    errors.push(format!("step {n}: extra_credit {f} is not one of its functions"));
                 }
             }
         }
@@ -290,7 +307,7 @@ mod tests {
     fn a_manifest_out_of_order_or_with_a_stray_key_is_refused() {
         let step = |n: u32| {
             format!(
-                "[[step]]\nnumber = {n}\ndir = \"steps/0{n}-x\"\npackage = \"p{n}\"\nslides = \"1\"\nkernels = [\"k\"]\ntests = []\n"
+                "[[step]]\nnumber = {n}\ndir = \"steps/0{n}-x\"\npackage = \"p{n}\"\nslides = \"1\"\nkernels = [\"k\"]\nfunctions = []\ntests = []\n"
             )
         };
         assert!(Course::parse(&(step(1) + &step(2))).is_ok());
@@ -316,7 +333,7 @@ mod tests {
         std::fs::write(dir.join("steps/01-x/tests/g.rs"), "").unwrap();
         std::fs::write(
             dir.join(FILE),
-            "[[step]]\nnumber = 1\ndir = \"steps/01-x\"\npackage = \"p1\"\nslides = \"2\"\nkernels = [\"k\"]\ntests = [\"f\", \"h\"]\nextra_credit = [\"e\"]\n",
+            "[[step]]\nnumber = 1\ndir = \"steps/01-x\"\npackage = \"p1\"\nslides = \"2\"\nkernels = [\"k\"]\nfunctions = [\"f\", \"e\"]\ntests = [\"f\", \"h\"]\nextra_credit = [\"e\"]\n",
         )
         .unwrap();
         let e = Course::load(&dir).unwrap_err().to_string();
@@ -326,7 +343,7 @@ mod tests {
             "step 1: slides \"2\", but the lesson's first line (steps/01-x/src/lib.rs:1) says \"1\"",
             "step 1: steps/01-x/tests/g.rs is not in its tests",
             "step 1: tests lists h, but steps/01-x/tests/h.rs is missing",
-            "step 1: extra_credit e: no `fn e(` in steps/01-x/src",
+            "step 1: functions: e: no `fn e(` in steps/01-x/src",
         ] {
             assert!(e.contains(expected), "{expected}\nnot in\n{e}");
         }

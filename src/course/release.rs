@@ -332,6 +332,30 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         file.contents = released.into_bytes();
     }
 
+    // the manifest's functions of each step are exactly those with a solution block
+    for step in &steps {
+        let mut blocks: Vec<&str> = removed
+            .iter()
+            .chain(&kept)
+            .filter(|s| s.step == step.number)
+            .map(|s| super::manifest::last_segment(&s.block.function))
+            .collect();
+        blocks.sort();
+        blocks.dedup();
+        let mut listed: Vec<&str> = step.functions.iter().map(|f| super::manifest::last_segment(f)).collect();
+        listed.sort();
+        listed.dedup();
+        if blocks != listed {
+            errors.push(format!(
+                "course.toml: step {}: functions lists {}, but the solution blocks of {} are in {}",
+                step.number,
+                listed.join(", "),
+                slash(&step.path),
+                blocks.join(", ")
+            ));
+        }
+    }
+
     // mdBook's anchor lines, out of every text file; the todo!s move up past those removed
     for (path, file) in files.iter_mut() {
         let Ok(text) = std::str::from_utf8(&file.contents) else { continue };

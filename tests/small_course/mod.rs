@@ -57,8 +57,8 @@ pub fn course(dir: &Dir) -> PathBuf {
     w("Cargo.toml", "[workspace]\nmembers = [\"steps/*\"]\nresolver = \"3\"\n");
     w(
         "course.toml",
-        "[[step]]\nnumber = 1\ndir = \"steps/01-alpha\"\npackage = \"step01-alpha\"\nslides = \"1-2\"\nkernels = [\"alpha\"]\ntests = [\"add\"]\n\n\
-         [[step]]\nnumber = 2\ndir = \"steps/02-beta\"\npackage = \"step02-beta\"\nslides = \"3\"\nkernels = [\"beta\"]\ntests = [\"double\"]\n",
+        "[[step]]\nnumber = 1\ndir = \"steps/01-alpha\"\npackage = \"step01-alpha\"\nslides = \"1-2\"\nkernels = [\"alpha\"]\nfunctions = [\"add\"]\ntests = [\"add\"]\n\n\
+         [[step]]\nnumber = 2\ndir = \"steps/02-beta\"\npackage = \"step02-beta\"\nslides = \"3\"\nkernels = [\"beta\"]\nfunctions = [\"double\"]\ntests = [\"double\"]\n",
     );
     w(
         "steps/01-alpha/Cargo.toml",
