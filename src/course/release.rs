@@ -64,6 +64,7 @@ use crate::error::{Error, Result};
 
 /// The top-level entries of the workspace that go into a release (those that exist).
 pub const RELEASED: &[&str] = &[
+    ".cargo",
     ".gitignore",
     "ARCHITECTURE.md",
     "Cargo.lock",
