@@ -1330,7 +1330,8 @@ fn trax_release_writes_the_release_of_the_workspace_it_runs_in() {
     assert!(out.join(LIB).is_file());
 
     // a broken marker: status 1, one line an error, each naming the file and line
-    ws.write(LIB, "//! Step 01: the one step (slide 1).\npub fn f() {\n    // END SOLUTION\n}\n\npub fn g() {\n    // BEGIN SOLUTION\n");
+    let broken = "//! Step 01: the one step (slide 1).\npub fn f() {\n    // END SOLUTION\n}\n\npub fn g() {\n    // BEGIN SOLUTION\n";
+    ws.write(LIB, broken).write("course.toml", &course_manifest(&[(1, "01-one", broken, &["public"])]));
     let other = place.path().join("other");
     let o =
         trax(&["release", "--out", other.to_str().unwrap(), "--workspace", ws.path().to_str().unwrap()], place.path());

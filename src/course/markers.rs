@@ -160,8 +160,50 @@ pub fn replace_blocks(source: &str, blocks: &[(&Block, u32)]) -> String {
 }
 
 /// The first sentence of the doc comment of the function whose `fn` is on line `fn_line`
-/// (attributes between them skipped), on one line; empty if it has none.
+/// (attributes between them skipped), on one line, as plain Markdown: rustdoc's link brackets
+/// (`` [`name`] ``, `[text](target)`) left out, and a first paragraph that stops short of a full
+/// stop (at a code block, say) ended with a pointer to the rest; empty if it has none.
 pub fn doc_summary(source: &str, fn_line: usize) -> String {
+    let summary = first_sentence(source, fn_line);
+    let plain = without_doc_links(&summary);
+    let trimmed = plain.trim_end();
+    if trimmed.is_empty() || trimmed.ends_with(['.', '!', '?']) {
+        return trimmed.to_string();
+    }
+    format!("{} (the rest in its doc comment).", trimmed.trim_end_matches([',', ':', ';']))
+}
+
+/// `text` without rustdoc's link syntax: `` [`a`] `` is `` `a` ``, `[text](target)` and
+/// `[text][target]` are `text`.
+pub fn without_doc_links(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('[') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        let Some(close) = after.find(']') else {
+            out.push_str(&rest[open..]);
+            return out;
+        };
+        let inner = &after[..close];
+        let mut tail = &after[close + 1..];
+        // `[text](target)` or `[text][target]`: the target goes too
+        for (start, end) in [('(', ')'), ('[', ']')] {
+            if let Some(t) = tail.strip_prefix(start)
+                && let Some(e) = t.find(end)
+            {
+                tail = &t[e + 1..];
+                break;
+            }
+        }
+        out.push_str(inner);
+        rest = tail;
+    }
+    out.push_str(rest);
+    out
+}
+
+fn first_sentence(source: &str, fn_line: usize) -> String {
     let lines: Vec<&str> = source.lines().take(fn_line.saturating_sub(1)).collect();
     let mut doc = Vec::new();
     for line in lines.iter().rev().map(|l| l.trim()) {
@@ -1008,4 +1050,24 @@ fn bindings(pattern: &[&Tok]) -> Vec<Param> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_summary_is_plain_markdown_and_a_whole_sentence() {
+        let source = "/// The density of [`sample_disc`] in the frame [`Onb::from_normal`]`(n)`, see\n\
+                      /// [the slides](https://example.org) and [`Filter`][crate::Filter]. More.\n\
+                      pub fn pdf() {}\n\
+                      /// The mean of the two reflectances,\n///\n/// ```text\n/// F = (r_s² + r_p²) / 2\n/// ```\n\
+                      pub fn fresnel() {}\n";
+        assert_eq!(
+            doc_summary(source, 3),
+            "The density of `sample_disc` in the frame `Onb::from_normal``(n)`, see the slides and `Filter`."
+        );
+        assert_eq!(doc_summary(source, 9), "The mean of the two reflectances (the rest in its doc comment).");
+        assert_eq!(without_doc_links("a [b] c [d"), "a b c [d");
+    }
 }

@@ -333,8 +333,10 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         file.contents = released.into_bytes();
     }
 
-    // the manifest's functions of each step are exactly those with a solution block
-    for step in &steps {
+    // the manifest's functions of each step are exactly those with a solution block (known
+    // once every file's markers could be read)
+    let markers_read = errors.is_empty();
+    for step in steps.iter().filter(|_| markers_read) {
         let mut blocks: Vec<&str> = removed
             .iter()
             .chain(&kept)
@@ -970,10 +972,6 @@ pub const SHARED_LINES: &[&str] = &[
     "let (x, y) = random_sample(ctx, px);",
     // the emitter list and a uniform number, as the tests of `pick_emitter` get them, and entry
     // k's triangle address (the list's layout, which its doc states)
-    "let (list, count) = ctx.emitters();",
-    "let u = ctx.trax_rand();",
-    "let k = pick_emitter(ctx, list, count, u);",
-    "let tri = ctx.loadi(list, 2 * k);",
     // a running sum
     "let mut sum = 0.0;",
     // a loop over a pixel's k x k strata (the tests draw every stratum too)
@@ -981,7 +979,6 @@ pub const SHARED_LINES: &[&str] = &[
     // a match arm naming a filter's fields
     "Filter::Gaussian { radius, sigma } => {",
     // the student's own function called, as the tests call it
-    "let (b1, b2) = sample_triangle(u1, u2);",
     // Snell's law past the critical angle (the tests' oracle has its own, in Fresnel's sine form)
     "if sin_t >= 1.0 {",
 ];
