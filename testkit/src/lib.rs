@@ -13,6 +13,8 @@
 //! - [`image_check`]: a render judged against a reference image by its distribution (per-pixel
 //!   means and standard errors, block by block), with pictures of where it differs; and
 //!   [`references`], the settings of every reference image the steps ship.
+//! - [`needs`]: tests that need a program the Rust toolchain does not bring (mdbook, Chromium,
+//!   the sandbox) run with it, skip without it, and fail without it in CI.
 //!
 //! Every statistical test here is deterministic once its samples are: the tests seed their
 //! random streams, so a run gives the same answer every time; the levels are the probability
@@ -21,6 +23,7 @@
 pub mod chi2;
 pub mod image;
 pub mod image_check;
+pub mod needs;
 pub mod references;
 pub mod render;
 pub mod stats;
