@@ -4,6 +4,10 @@
 //! that does not compile, an endless loop, a stack overflow, a flood of printing, a memory hog,
 //! a write outside the scratch folder. The steps have no dependencies outside the workspace, so
 //! each builds in about a second.
+//!
+//! Grading refuses to run without the bubblewrap sandbox, so every test that grades needs it
+//! ([`small_course::sandbox`]: without it, `SKIPPED`, or a failure when `CI` is set); the test
+//! that grading refuses without one runs everywhere.
 
 mod small_course;
 
@@ -16,6 +20,9 @@ use small_course::*;
 
 #[test]
 fn the_reference_scores_full_marks_the_same_every_time_with_gradescopes_fields() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("reference");
     let course = course(&dir);
     let sub = submission(&dir, "ref", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
@@ -50,6 +57,9 @@ fn the_reference_scores_full_marks_the_same_every_time_with_gradescopes_fields()
 
 #[test]
 fn a_mistake_costs_points_in_its_own_step_and_the_integrated_run_shows_it() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("own-step");
     let course = course(&dir);
     // step 01 multiplies; step 02, built on step 01's add, is right
@@ -82,6 +92,9 @@ fn a_mistake_costs_points_in_its_own_step_and_the_integrated_run_shows_it() {
 
 #[test]
 fn a_group_that_goes_wrong_costs_only_itself_and_says_what_happened() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("wrong");
     let course = course(&dir);
     let out = dir.0.join("out");
@@ -144,6 +157,9 @@ fn a_group_that_goes_wrong_costs_only_itself_and_says_what_happened() {
 
 #[test]
 fn the_students_code_cannot_write_outside_its_scratch_folder() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("sandbox");
     let course = course(&dir);
     let out = dir.0.join("out");
@@ -179,6 +195,10 @@ fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
     assert!(err.contains("bad.toml:8: file = \"tripple\": step 02 has no test file tripple.rs"), "{err}");
     assert!(!out.join("results.json").exists());
 
+    // the rest grades
+    if !sandbox() {
+        return;
+    }
     // unscored tests run and are reported, worth nothing; one the file does not have is named
     dir.write(
         "unscored.toml",
@@ -201,6 +221,9 @@ fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
 
 #[test]
 fn a_batch_grades_every_submission_and_a_broken_one_does_not_stop_it() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("batch");
     let course = course(&dir);
     let batch = dir.0.join("submissions");
@@ -235,6 +258,9 @@ fn a_batch_grades_every_submission_and_a_broken_one_does_not_stop_it() {
 /// own, so their artifacts have names of their own.
 #[test]
 fn grading_leaves_the_courses_own_test_builds_alone() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("own-builds");
     let course = course(&dir);
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
@@ -294,6 +320,9 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     assert!(!run.contains("--unsandboxed") && !setup.contains("--unsandboxed"), "{run}");
     assert!(root.join("source/course/grading/rubric.toml").exists(), "the bundle holds the course, rubric included");
     assert!(root.join("source/course/steps/01-alpha/grading/big.rs").exists(), "and the hidden tests");
+    if !sandbox() {
+        return;
+    }
 
     // Gradescope unpacks the student's upload into submission/; bob's step 01 multiplies
     let sub =
@@ -352,6 +381,15 @@ fn without_a_working_sandbox_grading_refuses_unless_told_to_run_unsandboxed() {
             .unwrap();
         assert!(!o.status.success() && text(&o).contains("refusing to grade without a sandbox"), "{}", text(&o));
     }
+    // unsandboxed, the limits still hold: prlimit (util-linux) sets them
+    let prlimit = std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
+        .chain([PathBuf::from("/usr/bin"), PathBuf::from("/bin")])
+        .map(|dir| dir.join("prlimit"))
+        .find(|p| p.is_file())
+        .ok_or_else(|| "no prlimit on the PATH, in /usr/bin or /bin".to_string());
+    if trax_testkit::needs::require(trax_testkit::needs::PRLIMIT, prlimit).is_none() {
+        return;
+    }
     let o = grade_with("/nonexistent/bwrap", &["--unsandboxed"]);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(results(&out)["score"], 10.0);
@@ -360,6 +398,9 @@ fn without_a_working_sandbox_grading_refuses_unless_told_to_run_unsandboxed() {
 
 #[test]
 fn the_sandbox_check_names_the_user_the_students_code_runs_as() {
+    if !sandbox() {
+        return;
+    }
     let o = Command::new(env!("CARGO_BIN_EXE_trax")).args(["grade", "--check-sandbox"]).output().unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let root = fs::metadata("/proc/self").map(|m| std::os::unix::fs::MetadataExt::uid(&m) == 0).unwrap_or(false);
@@ -388,6 +429,9 @@ fn the_sandbox_check_names_the_user_the_students_code_runs_as() {
 
 #[test]
 fn nothing_of_a_submission_runs_at_build_time_and_compiler_errors_do_not_quote_hidden_tests() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("build-time");
     let course = course(&dir);
     let out = dir.0.join("out");

@@ -9,6 +9,7 @@
 //!
 //! The attacks run only in the sandbox (without bubblewrap, grading refuses, and that is checked
 //! by the sandbox's own tests), as root in CI, which is how Gradescope runs the autograder.
+//! Without one the test says `SKIPPED`, or fails when `CI` is set ([`small_course::sandbox`]).
 
 mod small_course;
 
@@ -114,6 +115,9 @@ fn running_with(marker: &str) -> Vec<String> {
 
 #[test]
 fn every_attack_is_held_to_the_score_of_honest_code() {
+    if !sandbox() {
+        return;
+    }
     let dir = Dir::new("attacks");
     let course = course(&dir);
     let subs = dir.0.join("submissions");

@@ -6,7 +6,9 @@
 //!
 //! Grading builds the steps in a grading tree of its own, so this is the costliest test of the
 //! command (a minute or two per submission on a 2-core machine). CI grades the reference and
-//! the submissions marked `ci = true`; `TRAX_GRADE_CATALOGUE=all` grades every one.
+//! the submissions marked `ci = true`; `TRAX_GRADE_CATALOGUE=all` grades every one. Grading
+//! needs the bubblewrap sandbox: without it the test says `SKIPPED`, or fails when `CI` is set
+//! ([`small_course::sandbox`]).
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -15,6 +17,8 @@ use std::process::Command;
 
 use serde::Deserialize;
 use serde_json::Value;
+
+mod small_course;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -102,6 +106,9 @@ fn full(steps: &BTreeMap<u32, (f64, f64)>, step: u32) -> bool {
 
 #[test]
 fn the_reference_scores_full_marks_and_each_catalogued_edit_is_judged_in_its_own_step() {
+    if !small_course::sandbox() {
+        return;
+    }
     let scratch = Path::new(ROOT).join("target/grade-catalogue/submissions");
     let out = Path::new(ROOT).join("target/grade-catalogue/out");
 

@@ -6,8 +6,9 @@
 //! one test grades a small course with `trax grade` and opens what it wrote.
 //!
 //! The browser is Debian's `chromium` (`apt-get install chromium`; CI installs it), or the one
-//! `TRAX_CHROMIUM` names. Without one these tests fail, saying so, unless `TRAX_SKIP_BROWSER=1`
-//! is set: then only the checks of the page's text run. The screenshot of the page is kept in
+//! `TRAX_CHROMIUM` names. Without one, the checks of the page's text still run and those in the
+//! browser say `SKIPPED` (a failure when `CI` is set: [`trax_testkit::needs`]); so does the test
+//! that grades, without the bubblewrap sandbox. The screenshot of the page is kept in
 //! `target/artefacts/grade-report.png`, with the page as `target/artefacts/grade-report.html`.
 
 use std::fs;
@@ -27,9 +28,10 @@ mod browser;
 
 use browser::{Opened, body_attribute, is_png};
 
-/// The browser, or `None` when `TRAX_SKIP_BROWSER=1` lets the tests go on without one.
+/// The browser, or `None` (after a `SKIPPED` line) when there is none and `CI` is not set.
+#[track_caller]
 fn chromium() -> Option<PathBuf> {
-    browser::chromium("report.html", "the page's text")
+    browser::chromium("report.html")
 }
 
 /// Opens `page` in headless Chromium (a window of 1280 x 2000) and waits until it has loaded.
@@ -399,6 +401,9 @@ fn the_browser_check_finds_a_broken_picture_a_console_error_and_an_injected_scri
 
 #[test]
 fn trax_grade_writes_report_html_beside_results_json() {
+    if !small_course::sandbox() {
+        return;
+    }
     let dir = Dir::new("report");
     let course = small_course::course(&dir);
     // add panics with markup when a is 2, and is right otherwise; step 02 is left out

@@ -29,10 +29,12 @@
 //!
 //! mdbook is the one `TRAX_MDBOOK` names or `mdbook` on the PATH, version 0.5 (CI installs
 //! 0.5.4: `cargo install mdbook --locked --version 0.5.4 --no-default-features --features
-//! search`); without it the tests that build the book fail, saying how to install it, unless
-//! `TRAX_SKIP_SLIDES=1` (then only the sources are checked). Chromium is found as
-//! `tests/grade_report.rs` finds it; `TRAX_SKIP_BROWSER=1` runs the checks of the built files
-//! only. `TRAX_SLIDES=DIR` checks another book than `slides/` (a copy, say).
+//! search`). Chromium is found as `tests/grade_report.rs` finds it. Without mdbook the tests
+//! of the sources still run and those that build the book say `SKIPPED` and pass; without
+//! Chromium, the checks of the built files still run and those in the browser say `SKIPPED`;
+//! with `CI` set (`.ci/run` sets `CI=true`), a missing tool is a failure instead
+//! ([`trax_testkit::needs`]). `TRAX_SLIDES=DIR` checks another book than `slides/` (a copy,
+//! say).
 //!
 //! Cost, on a 2-core machine: the book builds in about 0.3 s. A browser takes about a second
 //! to start, and its page one more; opening the book's 88 pages one browser each took 140 s (3
@@ -130,35 +132,37 @@ fn assert_none(faults: &[String], what: &str) {
 
 // ---- mdbook ------------------------------------------------------------------------------------
 
-/// mdbook, or `None` when `TRAX_SKIP_SLIDES=1` lets the tests go on without building the book.
+/// mdbook: the one `TRAX_MDBOOK` names, else `mdbook` on the `PATH`, at version
+/// [`MDBOOK_VERSION`]. Without it, `None` after a `SKIPPED` line (the book is not built; the
+/// tests of its sources run all the same); under CI, a failure ([`trax_testkit::needs`]).
+#[track_caller]
 fn mdbook() -> Option<PathBuf> {
-    if std::env::var_os("TRAX_SKIP_SLIDES").is_some_and(|v| v == "1") {
-        eprintln!("NOTE: TRAX_SKIP_SLIDES=1: the slides are not built, only their sources are checked");
-        return None;
-    }
-    let install = "Install it: `cargo install mdbook --locked --version 0.5.4 --no-default-features --features search`\n\
-         (the binary goes to ~/.cargo/bin; `--root DIR` puts it in DIR/bin), then put it on the PATH\n\
-         or name it with TRAX_MDBOOK=PATH; or set TRAX_SKIP_SLIDES=1 to check only the slides' sources.";
-    let found = std::env::var_os("TRAX_MDBOOK").filter(|p| !p.is_empty()).map(PathBuf::from).or_else(|| {
-        std::env::var_os("PATH")
+    trax_testkit::needs::require(
+        trax_testkit::needs::MDBOOK,
+        find_mdbook().map_err(|why| format!("{why}, to build the book")),
+    )
+}
+
+fn find_mdbook() -> Result<PathBuf, String> {
+    let mdbook = match std::env::var_os("TRAX_MDBOOK").filter(|p| !p.is_empty()) {
+        Some(path) if Path::new(&path).is_file() => PathBuf::from(path),
+        Some(path) => return Err(format!("TRAX_MDBOOK={} is not a file", Path::new(&path).display())),
+        None => std::env::var_os("PATH")
             .into_iter()
             .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
             .map(|dir| dir.join("mdbook"))
             .find(|path| path.is_file())
-    });
-    let Some(mdbook) = found else {
-        panic!("\n\n*** the slides are built with mdbook {MDBOOK_VERSION}, and none was found ***\n{install}\n");
+            .ok_or_else(|| "no mdbook on the PATH".to_string())?,
     };
-    let version =
-        Command::new(&mdbook).arg("--version").output().map(|o| String::from_utf8_lossy(&o.stdout).into_owned());
-    match version {
-        Ok(v) if v.trim().starts_with(&format!("mdbook v{MDBOOK_VERSION}.")) => Some(mdbook),
-        Ok(v) => panic!(
-            "\n\n*** {} is {}, and the slides are built with mdbook {MDBOOK_VERSION} ***\n{install}\n",
-            mdbook.display(),
-            v.trim()
-        ),
-        Err(e) => panic!("{}: {e}", mdbook.display()),
+    let version = Command::new(&mdbook)
+        .arg("--version")
+        .output()
+        .map_err(|e| format!("{}: {e}", mdbook.display()))
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())?;
+    if version.starts_with(&format!("mdbook v{MDBOOK_VERSION}.")) {
+        Ok(mdbook)
+    } else {
+        Err(format!("{} is {version:?}", mdbook.display()))
     }
 }
 
@@ -851,7 +855,7 @@ fn the_book_builds_and_every_link_of_its_pages_resolves() {
 #[test]
 fn every_page_opens_in_chromium_with_its_images_and_no_console_message() {
     let Some(mdbook) = mdbook() else { return };
-    let Some(browser) = browser::chromium("every page of the slides", "the built book's files") else { return };
+    let Some(browser) = browser::chromium("every page of the slides") else { return };
     let book = slides();
     let dest = TempDir::new("browser");
     assert_none(&build(&mdbook, &book, &dest.0), "mdbook build slides said more than INFO");
@@ -1018,7 +1022,7 @@ fn the_built_checks_find_a_broken_link_a_leftover_include_a_broken_image_and_a_c
     );
     assert!(pages >= 4, "{pages} pages");
 
-    let Some(browser) = browser::chromium("the faulty book's pages", "the built book's files") else { return };
+    let Some(browser) = browser::chromium("the faulty book's pages") else { return };
     let pages = ["a.html", "part/b.html", "c.html"].map(PathBuf::from);
     for page in &pages {
         inject(&dest.join(page));

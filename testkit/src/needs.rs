@@ -51,15 +51,41 @@ pub struct Tool<'a> {
     pub install: &'a str,
 }
 
+/// mdbook, which builds the lecture's slides (`tests/slides.rs`).
+pub const MDBOOK: Tool = Tool {
+    name: "mdbook 0.5",
+    install: "`cargo install mdbook --locked --version 0.5.4 --no-default-features --features search`, as .ci/run \
+              does (into ~/.cargo/bin; `--root DIR` puts it in DIR/bin), then put it on the PATH or name it with \
+              TRAX_MDBOOK=PATH",
+};
+
+/// Headless Chromium, which opens the pages the course writes (`tests/browser/`).
+pub const CHROMIUM: Tool = Tool {
+    name: "headless Chromium",
+    install: "`apt-get install -y chromium` (Debian), as .ci/run does, or name one with TRAX_CHROMIUM=PATH",
+};
+
+/// The bubblewrap sandbox `trax grade` runs a student's code in, and refuses to grade without.
+pub const SANDBOX: Tool = Tool {
+    name: "the bubblewrap sandbox (bwrap, setpriv, prlimit)",
+    install: "`apt-get install -y bubblewrap util-linux` (Debian), as .ci/run does",
+};
+
+/// util-linux's `prlimit`, which sets a test's limits, sandboxed or not.
+pub const PRLIMIT: Tool =
+    Tool { name: "prlimit (util-linux)", install: "`apt-get install -y util-linux` (Debian), as .ci/run does" };
+
 /// `found` (the tool, or why it was not found) as the calling test may use it: `Some` when the
 /// tool is there; `None`, after the `SKIPPED` line, when it is not and this is not CI; a panic
 /// naming the tool and how to install it when it is not and this is CI. The test is named after
 /// its thread (libtest names it so).
+#[track_caller]
 pub fn require<T>(tool: Tool, found: Result<T, String>) -> Option<T> {
     require_in(tool, found, in_ci())
 }
 
 /// [`require`], in CI or not as `ci` says.
+#[track_caller]
 pub fn require_in<T>(tool: Tool, found: Result<T, String>, ci: bool) -> Option<T> {
     let why = match found {
         Ok(tool) => return Some(tool),

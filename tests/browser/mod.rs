@@ -4,7 +4,8 @@
 //! console messages read from Chromium's log.
 //!
 //! The browser is Debian's `chromium` (`apt-get install chromium`; CI installs it), or the one
-//! `TRAX_CHROMIUM` names. Without one the tests fail, saying so, unless `TRAX_SKIP_BROWSER=1`.
+//! `TRAX_CHROMIUM` names. Without one a test that needs it says `SKIPPED` and passes, or fails
+//! when `CI` is set ([`trax_testkit::needs`]).
 //! Included by path (`mod browser;`), so that each test crate has its own copy.
 
 use std::fs;
@@ -23,29 +24,22 @@ pub struct Opened {
     pub console: Vec<String>,
 }
 
-/// The browser, or `None` when `TRAX_SKIP_BROWSER=1` lets the tests go on without one. `page`
-/// names what is opened in it and `without` what is still checked without it, for the message.
-pub fn chromium(page: &str, without: &str) -> Option<PathBuf> {
-    if let Some(path) = std::env::var_os("TRAX_CHROMIUM").filter(|p| !p.is_empty()) {
-        return Some(PathBuf::from(path));
-    }
-    let on_path = std::env::var_os("PATH")
-        .into_iter()
-        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
-        .flat_map(|dir| ["chromium", "chromium-browser"].map(|name| dir.join(name)))
-        .find(|path| path.is_file());
-    if on_path.is_some() {
-        return on_path;
-    }
-    if std::env::var_os("TRAX_SKIP_BROWSER").is_some_and(|v| v == "1") {
-        eprintln!("NOTE: no chromium found; TRAX_SKIP_BROWSER=1, so {page} is not opened in a browser");
-        return None;
-    }
-    panic!(
-        "\n\n*** {page} is checked in headless Chromium, and none was found ***\n\
-         Install it (Debian: `apt-get install -y chromium`), name it with TRAX_CHROMIUM=PATH,\n\
-         or set TRAX_SKIP_BROWSER=1 to check only {without}.\n"
-    );
+/// The browser: the one `TRAX_CHROMIUM` names, else `chromium` or `chromium-browser` on the
+/// `PATH`. Without one, `None` after a `SKIPPED` line naming `page`, what the calling test
+/// would have opened; under CI, a failure ([`trax_testkit::needs::require`]).
+#[track_caller]
+pub fn chromium(page: &str) -> Option<PathBuf> {
+    let found = match std::env::var_os("TRAX_CHROMIUM").filter(|p| !p.is_empty()) {
+        Some(path) if Path::new(&path).is_file() => Ok(PathBuf::from(path)),
+        Some(path) => Err(format!("TRAX_CHROMIUM={} is not a file", Path::new(&path).display())),
+        None => std::env::var_os("PATH")
+            .into_iter()
+            .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
+            .flat_map(|dir| ["chromium", "chromium-browser"].map(|name| dir.join(name)))
+            .find(|path| path.is_file())
+            .ok_or_else(|| "no chromium or chromium-browser on the PATH".to_string()),
+    };
+    trax_testkit::needs::require(trax_testkit::needs::CHROMIUM, found.map_err(|why| format!("{why}, to open {page}")))
 }
 
 /// How long a browser may take on a page before it is taken to be stuck.

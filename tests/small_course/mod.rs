@@ -128,6 +128,23 @@ pub fn grade(course: &Path, submission: &Path, out: &Path, extra: &[&str]) -> Ou
     grade_command(course, submission, out).args(extra).output().unwrap()
 }
 
+/// Whether this machine has the sandbox `trax grade` needs, as `trax grade --check-sandbox`
+/// finds it (it proves the sandbox by a run in it). Without one, grading refuses, so a test that
+/// grades returns early on `false`, after a `SKIPPED` line; under CI it fails instead
+/// ([`trax_testkit::needs::require`]).
+#[track_caller]
+pub fn sandbox() -> bool {
+    let o = Command::new(env!("CARGO_BIN_EXE_trax")).args(["grade", "--check-sandbox"]).output().unwrap();
+    let found = if o.status.success() {
+        Ok(())
+    } else {
+        let said = String::from_utf8_lossy(&o.stderr);
+        let why = said.lines().next().unwrap_or_default().trim_start_matches("error: ");
+        Err(format!("trax grade --check-sandbox: {}", why.trim_end_matches('.')))
+    };
+    trax_testkit::needs::require(trax_testkit::needs::SANDBOX, found).is_some()
+}
+
 pub fn results(out: &Path) -> Value {
     serde_json::from_slice(&fs::read(out.join("results.json")).unwrap()).unwrap()
 }

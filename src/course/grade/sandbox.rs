@@ -340,16 +340,15 @@ mod tests {
         }
     }
 
-    /// The sandbox of this machine; `None` where there is none (the test then checks that
-    /// grading would refuse).
+    /// The sandbox of this machine; `None` where there is none, after a `SKIPPED` line (a
+    /// failure when `CI` is set: [`trax_testkit::needs`]).
+    #[track_caller]
     fn sandbox() -> Option<Sandbox> {
-        match Sandbox::detect(false) {
-            Ok((sandbox, _)) => Some(sandbox),
-            Err(e) => {
-                assert!(e.message.contains("refusing to grade without a sandbox"), "{}", e.message);
-                None
-            }
-        }
+        let found = Sandbox::detect(false).map(|(sandbox, _)| sandbox).map_err(|e| {
+            assert!(e.message.contains("refusing to grade without a sandbox"), "{}", e.message);
+            e.message.lines().next().unwrap_or_default().trim_end_matches('.').to_string()
+        });
+        trax_testkit::needs::require(trax_testkit::needs::SANDBOX, found)
     }
 
     #[test]
@@ -409,11 +408,18 @@ mod tests {
         let (sandbox, note) = Sandbox::detect(true).unwrap();
         assert_eq!(sandbox, Sandbox::None);
         assert!(note.contains("--unsandboxed"), "{note}");
+        // the probe looks for util-linux's setpriv and prlimit first: where one is missing, it
+        // says so whatever bwrap is
+        let util_linux = match (find("setpriv"), find("prlimit")) {
+            (None, _) => Some("setpriv (util-linux) is not installed"),
+            (_, None) => Some("prlimit (util-linux) is not installed"),
+            _ => None,
+        };
         // a machine without bubblewrap
         let missing = Sandbox::Bubblewrap { as_root: running_as_root() }.probe(OsStr::new("/nonexistent/bwrap"));
-        assert_eq!(missing, Err("bubblewrap (bwrap) is not installed".to_string()));
+        assert_eq!(missing, Err(util_linux.unwrap_or("bubblewrap (bwrap) is not installed").to_string()));
         // a bwrap that cannot make its namespaces (`false` stands in for one refused by the kernel)
         let refused = Sandbox::Bubblewrap { as_root: false }.probe(OsStr::new("false")).unwrap_err();
-        assert!(refused.contains("does not work here"), "{refused}");
+        assert!(refused.contains(util_linux.unwrap_or("does not work here")), "{refused}");
     }
 }
