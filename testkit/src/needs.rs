@@ -10,7 +10,7 @@
 //!   stderr itself, past libtest's capture, so `cargo test` shows it.
 
 use std::ffi::OsStr;
-use std::io::Write as _;
+use std::io::Write;
 
 /// What a test that needs a tool does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,12 +81,12 @@ pub const PRLIMIT: Tool =
 /// its thread (libtest names it so).
 #[track_caller]
 pub fn require<T>(tool: Tool, found: Result<T, String>) -> Option<T> {
-    require_in(tool, found, in_ci())
+    require_in(tool, found, in_ci(), &mut std::io::stderr())
 }
 
-/// [`require`], in CI or not as `ci` says.
+/// [`require`], in CI or not as `ci` says, the `SKIPPED` line written to `out`.
 #[track_caller]
-pub fn require_in<T>(tool: Tool, found: Result<T, String>, ci: bool) -> Option<T> {
+pub fn require_in<T>(tool: Tool, found: Result<T, String>, ci: bool, out: &mut dyn Write) -> Option<T> {
     let why = match found {
         Ok(tool) => return Some(tool),
         Err(why) => why,
@@ -97,10 +97,9 @@ pub fn require_in<T>(tool: Tool, found: Result<T, String>, ci: bool) -> Option<T
         Decision::Run => unreachable!(),
         Decision::Skip => {
             let _ = writeln!(
-                std::io::stderr(),
+                out,
                 "SKIPPED: {test}: {} not found ({why}; install: {}); set CI=true to make this a failure",
-                tool.name,
-                tool.install
+                tool.name, tool.install
             );
             None
         }
@@ -139,18 +138,27 @@ mod tests {
 
     #[test]
     fn a_found_tool_is_handed_back_whatever_ci_says() {
-        assert_eq!(require_in(TOOL, Ok::<_, String>(7), false), Some(7));
-        assert_eq!(require_in(TOOL, Ok::<_, String>(7), true), Some(7));
+        for ci in [false, true] {
+            let mut said = Vec::new();
+            assert_eq!(require_in(TOOL, Ok::<_, String>(7), ci, &mut said), Some(7));
+            assert!(said.is_empty(), "{}", String::from_utf8_lossy(&said));
+        }
     }
 
     #[test]
-    fn a_missing_tool_is_skipped_outside_ci() {
-        assert_eq!(require_in(TOOL, Err::<u32, _>("not on the PATH".into()), false), None);
+    fn a_missing_tool_is_skipped_outside_ci_with_a_line_saying_so() {
+        let mut said = Vec::new();
+        assert_eq!(require_in(TOOL, Err::<u32, _>("not on the PATH".into()), false, &mut said), None);
+        assert_eq!(
+            String::from_utf8(said).unwrap(),
+            "SKIPPED: needs::tests::a_missing_tool_is_skipped_outside_ci_with_a_line_saying_so: a tool not found (not \
+             on the PATH; install: from nowhere); set CI=true to make this a failure\n"
+        );
     }
 
     #[test]
     #[should_panic(expected = "needs a tool, which was not found: not on the PATH")]
     fn a_missing_tool_fails_in_ci() {
-        require_in(TOOL, Err::<u32, _>("not on the PATH".into()), true);
+        require_in(TOOL, Err::<u32, _>("not on the PATH".into()), true, &mut Vec::new());
     }
 }
