@@ -12,17 +12,8 @@ use std::process::{Command, Output, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant, SystemTime};
 
-struct Workspace {
-    root: PathBuf,
-}
-
-impl Drop for Workspace {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.root);
-        }
-    }
-}
+mod support;
+use support::TempDir as Workspace;
 
 const DONE: &str =
     "//! Step 01: adding (slides 3-4).\n\n/// Adds.\npub fn add(a: u32, b: u32) -> u32 {\n    a + b\n}\n";
@@ -50,9 +41,8 @@ const ON_BROKEN_TEST: &str = "#[test]\nfn more() {\n    step07_eta::more();\n}\n
 type Fixture = (&'static str, &'static str, &'static [(&'static str, &'static str)], Option<&'static str>);
 
 fn workspace(test: &str) -> Workspace {
-    let root = std::env::temp_dir().join(format!("trax-check-{test}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&root);
-    fs::create_dir_all(&root).unwrap();
+    let ws = Workspace::new(test);
+    let root = ws.path.clone();
     fs::write(root.join("Cargo.toml"), "[workspace]\nmembers = [\"steps/*\"]\nresolver = \"3\"\n").unwrap();
     // (directory, lesson, test files lowest level first, the step it builds on)
     let steps: [Fixture; 7] = [
@@ -99,7 +89,7 @@ fn workspace(test: &str) -> Workspace {
     fs::write(root.join("course.toml"), course).unwrap();
     let lock = cargo().args(["generate-lockfile", "--offline"]).current_dir(&root).output().unwrap();
     assert!(lock.status.success(), "cargo generate-lockfile: {}", String::from_utf8_lossy(&lock.stderr));
-    Workspace { root }
+    ws
 }
 
 fn cargo() -> Command {
@@ -111,7 +101,7 @@ fn cargo() -> Command {
 fn trax(ws: &Workspace, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_trax"))
         .arg("check")
-        .args(["--workspace", ws.root.to_str().unwrap()])
+        .args(["--workspace", ws.path.to_str().unwrap()])
         .args(args)
         .env_remove("CARGO_TARGET_DIR")
         .output()
@@ -226,7 +216,7 @@ fn files(dir: &std::path::Path) -> Vec<PathBuf> {
 fn watch_checks_the_step_again_when_its_files_change_and_only_then() {
     let ws = workspace("watch");
     let mut child = Command::new(env!("CARGO_BIN_EXE_trax"))
-        .args(["check", "1", "--watch", "--workspace", ws.root.to_str().unwrap()])
+        .args(["check", "1", "--watch", "--workspace", ws.path.to_str().unwrap()])
         .env_remove("CARGO_TARGET_DIR")
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -273,7 +263,7 @@ fn watch_checks_the_step_again_when_its_files_change_and_only_then() {
     wait_for("watching");
 
     // reading every watched file, and its access time changing, is no change
-    let steps = files(&ws.root.join("steps"));
+    let steps = files(&ws.path.join("steps"));
     let reading = Instant::now();
     while reading.elapsed() < Duration::from_secs(3) {
         for file in &steps {
@@ -289,7 +279,7 @@ fn watch_checks_the_step_again_when_its_files_change_and_only_then() {
     }
 
     // a write to step 01 is one check of step 01
-    fs::write(ws.root.join("steps/01-alpha/src/lib.rs"), DONE.replace("a + b", "a * b")).unwrap();
+    fs::write(ws.path.join("steps/01-alpha/src/lib.rs"), DONE.replace("a + b", "a * b")).unwrap();
     let mut lines = wait_for("failing");
     lines.extend(lines_within(Duration::from_secs(5)));
     let again = lines.iter().filter(|l| l.contains("checking step 01 again")).count();
@@ -299,7 +289,7 @@ fn watch_checks_the_step_again_when_its_files_change_and_only_then() {
     }
 
     // a write to another step is none: only step 01 was asked for
-    fs::write(ws.root.join("steps/03-gamma/src/lib.rs"), WRONG.replace("parts + 1", "parts")).unwrap();
+    fs::write(ws.path.join("steps/03-gamma/src/lib.rs"), WRONG.replace("parts + 1", "parts")).unwrap();
     let lines = lines_within(Duration::from_secs(3));
     stop();
     assert_eq!(checks(&lines), 0, "step 03 changed, step 01 was watched: {lines:?}");

@@ -3,43 +3,24 @@
 //! file or a render that failed, 2 for a bad command line, 130 after Ctrl-C); good input writes
 //! a PNG and an EXR of the requested size, deterministically whatever the host thread count.
 
+mod support;
+use support::{TempDir, repo_path, trax};
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-/// A fresh directory under the system temporary directory, unique to one test (and to this
-/// test process). Removed when the test passes; kept for inspection when it fails.
-struct TestDir {
-    path: PathBuf,
-}
-
-impl TestDir {
-    fn new(test: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("trax-cli-{test}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).expect("create the test directory");
-        TestDir { path }
-    }
-
-    /// Writes `name` in the directory and returns its path.
-    fn file(&self, name: &str, contents: &str) -> PathBuf {
-        let path = self.path.join(name);
-        fs::write(&path, contents).expect("write a fixture file");
-        path
-    }
-
-    /// Copies the Cornell box (obj, mtl, view, light) here and returns the OBJ's path.
-    fn cornell(&self) -> PathBuf {
-        for ext in ["obj", "mtl", "view", "light"] {
-            let name = format!("cornell.{ext}");
-            fs::copy(cornell_dir().join(&name), self.path.join(&name)).expect("copy the Cornell box");
-        }
-        self.path.join("cornell.obj")
-    }
-
+/// What these tests add to the shared temporary folder.
+trait CliDir {
     /// Writes `<stem>.obj` with `obj`, beside the Cornell box's view and light files (as
     /// `<stem>.view` and `<stem>.light`), so that only the OBJ is under test.
+    fn model(&self, stem: &str, obj: &str) -> PathBuf;
+    /// The output prefix the tests render to.
+    fn out(&self) -> PathBuf;
+}
+
+impl CliDir for TempDir {
     fn model(&self, stem: &str, obj: &str) -> PathBuf {
         for ext in ["view", "light"] {
             fs::copy(cornell_dir().join(format!("cornell.{ext}")), self.path.join(format!("{stem}.{ext}")))
@@ -48,23 +29,9 @@ impl TestDir {
         self.file(&format!("{stem}.obj"), obj)
     }
 
-    /// The output prefix the tests render to.
     fn out(&self) -> PathBuf {
         self.path.join("out")
     }
-}
-
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.path);
-        }
-    }
-}
-
-/// `relative` in the source tree (`scenes/...`, `configs/...`).
-fn repo_path(relative: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
 fn cornell_dir() -> PathBuf {
@@ -75,23 +42,13 @@ fn read_cornell(ext: &str) -> String {
     fs::read_to_string(cornell_dir().join(format!("cornell.{ext}"))).expect("read the Cornell box")
 }
 
-/// Runs `trax` with `args` in `dir`.
-fn trax<S: AsRef<std::ffi::OsStr>>(dir: &Path, args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trax"))
-        .args(args)
-        .current_dir(dir)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("run the trax binary")
-}
-
 /// Runs `trax render --quiet --output-prefix <dir>/out` with `args`, adding `--width 16`
 /// and `--height 16` unless `args` gives them.
-fn render(dir: &TestDir, args: &[&str]) -> Output {
+fn render(dir: &TempDir, args: &[&str]) -> Output {
     render_to(dir, &dir.out(), args)
 }
 
-fn render_to(dir: &TestDir, prefix: &Path, args: &[&str]) -> Output {
+fn render_to(dir: &TempDir, prefix: &Path, args: &[&str]) -> Output {
     let mut all: Vec<String> = vec!["render".into(), "--quiet".into(), "--output-prefix".into()];
     all.push(prefix.to_str().expect("UTF-8 temporary path").into());
     for (flag, value) in [("--width", "16"), ("--height", "16")] {
@@ -106,7 +63,7 @@ fn render_to(dir: &TestDir, prefix: &Path, args: &[&str]) -> Output {
 /// Runs [`render_to`] with prefix `<dir>/<tag>` and `--json <dir>/<tag>.json`, asserts that it
 /// succeeded, and returns the run and the JSON report.
 #[track_caller]
-fn render_json(dir: &TestDir, tag: &str, args: &[&str]) -> (Output, serde_json::Value) {
+fn render_json(dir: &TempDir, tag: &str, args: &[&str]) -> (Output, serde_json::Value) {
     let json = dir.path.join(format!("{tag}.json"));
     let out = assert_ok(render_to(dir, &dir.path.join(tag), &[args, &["--json", path_arg(&json)]].concat()));
     (out, read_json(&json))
@@ -170,7 +127,7 @@ fn assert_ok(out: Output) -> Output {
 /// `error: `, and no image (nor a temporary file) under the output prefix of `dir`. Returns
 /// stderr.
 #[track_caller]
-fn assert_error(out: &Output, dir: &TestDir, status: i32) -> String {
+fn assert_error(out: &Output, dir: &TempDir, status: i32) -> String {
     assert_no_panic(out);
     let err = stderr(out);
     assert_eq!(out.status.code(), Some(status), "expected a handled error (exit status {status}); stderr:\n{err}");
@@ -182,13 +139,13 @@ fn assert_error(out: &Output, dir: &TestDir, status: i32) -> String {
 
 /// [`assert_error`] for a bad file or a failed render (exit status 1).
 #[track_caller]
-fn assert_handled_error(out: &Output, dir: &TestDir) -> String {
+fn assert_handled_error(out: &Output, dir: &TempDir) -> String {
     assert_error(out, dir, FAILURE)
 }
 
 /// [`assert_error`] for a bad command line (exit status 2).
 #[track_caller]
-fn assert_usage_error(out: &Output, dir: &TestDir) -> String {
+fn assert_usage_error(out: &Output, dir: &TempDir) -> String {
     assert_error(out, dir, USAGE)
 }
 
@@ -198,7 +155,7 @@ fn read(path: &Path) -> Vec<u8> {
 
 /// Asserts that nothing named `out.*` (or a temporary `.out.*`) is in `dir`.
 #[track_caller]
-fn assert_no_output(dir: &TestDir) {
+fn assert_no_output(dir: &TempDir) {
     let written: Vec<String> = fs::read_dir(&dir.path)
         .expect("list the test directory")
         .map(|e| e.expect("directory entry").file_name().to_string_lossy().into_owned())
@@ -247,7 +204,7 @@ fn assert_exr(path: &Path) {
 
 #[test]
 fn missing_model_is_an_error_naming_the_path() {
-    let dir = TestDir::new("missing-model");
+    let dir = TempDir::new("missing-model");
     let model = dir.path.join("no-such-model.obj");
     let out = render(&dir, &["--model", path_arg(&model)]);
     let err = assert_handled_error(&out, &dir);
@@ -256,7 +213,7 @@ fn missing_model_is_an_error_naming_the_path() {
 
 #[test]
 fn malformed_vertex_names_file_and_line() {
-    let dir = TestDir::new("malformed-vertex");
+    let dir = TempDir::new("malformed-vertex");
     let model = dir.model("bad", "# a comment\nv 0 0 0\nv 1 2\nv 0 1 0\nf 1 2 3\n");
     let out = render(&dir, &["--model", path_arg(&model)]);
     let err = assert_handled_error(&out, &dir);
@@ -265,7 +222,7 @@ fn malformed_vertex_names_file_and_line() {
 
 #[test]
 fn malformed_faces_name_file_and_line() {
-    let dir = TestDir::new("malformed-face");
+    let dir = TempDir::new("malformed-face");
     // Too few vertices.
     let model = dir.model("short", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2\n");
     let out = render(&dir, &["--model", path_arg(&model)]);
@@ -282,7 +239,7 @@ fn malformed_faces_name_file_and_line() {
 
 #[test]
 fn non_finite_coordinates_name_file_and_line() {
-    let dir = TestDir::new("non-finite");
+    let dir = TempDir::new("non-finite");
     for (k, bad) in ["NaN", "nan", "inf", "-inf", "infinity"].into_iter().enumerate() {
         let model = dir.model(&format!("m{k}"), &format!("v 0 0 0\nv 1 {bad} 0\nv 0 1 0\nf 1 2 3\n"));
         let out = render(&dir, &["--model", path_arg(&model)]);
@@ -294,7 +251,7 @@ fn non_finite_coordinates_name_file_and_line() {
 
 #[test]
 fn malformed_mtl_names_the_mtl_file_and_line_and_grey_kd_is_accepted() {
-    let dir = TestDir::new("malformed-mtl");
+    let dir = TempDir::new("malformed-mtl");
     let model = dir.cornell();
     let mtl = dir.path.join("cornell.mtl");
     let original = read_cornell("mtl");
@@ -323,7 +280,7 @@ fn malformed_mtl_names_the_mtl_file_and_line_and_grey_kd_is_accepted() {
 
 #[test]
 fn malformed_view_file_names_the_view_file_and_line() {
-    let dir = TestDir::new("malformed-view");
+    let dir = TempDir::new("malformed-view");
     // 14 numbers: the distance is missing; the last number is on line 6.
     let view = dir.file("fourteen.view", "# eye\n278 273 -800\n0 0 1\n0 1 0\n0\n-1 1 -1 1\n");
     let out = render(&dir, &["--view-file", path_arg(&view)]);
@@ -341,7 +298,7 @@ fn malformed_view_file_names_the_view_file_and_line() {
 
 #[test]
 fn malformed_light_file_names_the_light_file() {
-    let dir = TestDir::new("malformed-light");
+    let dir = TempDir::new("malformed-light");
     let light = dir.file("four.light", "# position and something\n278 500 279.5 1\n");
     let out = render(&dir, &["--light-file", path_arg(&light)]);
     let err = assert_handled_error(&out, &dir);
@@ -351,7 +308,7 @@ fn malformed_light_file_names_the_light_file() {
 
 #[test]
 fn degenerate_triangles_are_skipped_with_a_warning() {
-    let dir = TestDir::new("degenerate");
+    let dir = TempDir::new("degenerate");
     // One good triangle, one with a repeated vertex, one with collinear vertices.
     let model = dir.model("degenerate", &format!("{GOOD_TRIANGLE}v 100 0 559.2\nf 1 1 2\nf 1 2 4\n"));
     let out = render(&dir, &["--model", path_arg(&model)]);
@@ -366,7 +323,7 @@ fn degenerate_triangles_are_skipped_with_a_warning() {
 
 #[test]
 fn empty_scenes_are_errors() {
-    let dir = TestDir::new("empty-scene");
+    let dir = TempDir::new("empty-scene");
     for (stem, obj) in [("no-faces", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), ("empty", "")] {
         let model = dir.model(stem, obj);
         let out = render(&dir, &["--model", path_arg(&model)]);
@@ -380,7 +337,7 @@ fn empty_scenes_are_errors() {
 
 #[test]
 fn zero_sizes_counts_and_threads_are_errors_naming_the_flag() {
-    let dir = TestDir::new("zero-flags");
+    let dir = TempDir::new("zero-flags");
     for (args, needles) in [
         (["--width", "0"], ["width", "out of range"]),
         (["--height", "0"], ["height", "out of range"]),
@@ -398,7 +355,7 @@ fn zero_sizes_counts_and_threads_are_errors_naming_the_flag() {
 
 #[test]
 fn absurd_resolution_is_refused_quickly_without_allocating() {
-    let dir = TestDir::new("absurd-resolution");
+    let dir = TempDir::new("absurd-resolution");
     let start = Instant::now();
     let out = render(&dir, &["--width", "32768", "--height", "32768"]);
     let took = start.elapsed();
@@ -409,7 +366,7 @@ fn absurd_resolution_is_refused_quickly_without_allocating() {
 
 #[test]
 fn width_beyond_u32_is_a_usage_error() {
-    let dir = TestDir::new("width-u32");
+    let dir = TempDir::new("width-u32");
     let out = render(&dir, &["--width", "99999999999"]);
     // clap's own error: the same exit status as ours for a value out of range
     let err = assert_usage_error(&out, &dir);
@@ -422,7 +379,7 @@ fn width_beyond_u32_is_a_usage_error() {
 /// is tested with the Ctrl-C tests below).
 #[test]
 fn the_exit_status_says_what_kind_of_failure_it_was() {
-    let dir = TestDir::new("exit-status");
+    let dir = TempDir::new("exit-status");
     for args in [&["--help"][..], &["render", "--help"]] {
         let help = stdout(&assert_ok(trax(&dir.path, args)));
         assert_mentions(&help, &["Exit status:", "  1 ", "  2 ", "  130 ", "Ctrl-C", "out of range"]);
@@ -456,7 +413,7 @@ fn the_exit_status_says_what_kind_of_failure_it_was() {
 /// the product must not wrap past the "at most 2^24 hardware threads" check.
 #[test]
 fn hardware_thread_product_overflow_is_an_error() {
-    let dir = TestDir::new("hardware-overflow");
+    let dir = TempDir::new("hardware-overflow");
     for args in [
         ["--num-TMs", "65536", "--num-thread-procs", "65536", "--num-l2s", "1"],
         ["--num-TMs", "65536", "--num-thread-procs", "256", "--num-l2s", "256"],
@@ -471,7 +428,7 @@ fn hardware_thread_product_overflow_is_an_error() {
 /// naming the flag, before anything is read or rendered.
 #[test]
 fn bad_backgrounds_are_usage_errors_naming_the_flag() {
-    let dir = TestDir::new("bad-background");
+    let dir = TempDir::new("bad-background");
     for (args, needles) in [
         (vec!["--background", "1", "-1", "0"], vec!["--background 1 -1 0", ">= 0"]),
         (vec!["--background", "nan", "0", "0"], vec!["--background NaN 0 0", "finite"]),
@@ -489,7 +446,7 @@ fn bad_backgrounds_are_usage_errors_naming_the_flag() {
 
 #[test]
 fn unknown_step_lists_the_kernels() {
-    let dir = TestDir::new("unknown-step");
+    let dir = TempDir::new("unknown-step");
     let out = render(&dir, &["--step", "nope"]);
     let err = assert_usage_error(&out, &dir);
     assert_mentions(&err, &["nope", "available", "eyelight", "normals"]);
@@ -500,7 +457,7 @@ fn unknown_step_lists_the_kernels() {
 
 #[test]
 fn successful_render_writes_png_and_exr_of_the_requested_size() {
-    let dir = TestDir::new("success");
+    let dir = TempDir::new("success");
     let out = render(&dir, &[]);
     assert_success(&out);
     let (png, exr) = (dir.path.join("out.png"), dir.path.join("out.exr"));
@@ -517,7 +474,7 @@ fn successful_render_writes_png_and_exr_of_the_requested_size() {
 
 #[test]
 fn output_is_identical_whatever_the_host_thread_count() {
-    let dir = TestDir::new("determinism");
+    let dir = TempDir::new("determinism");
     let runs: Vec<(Vec<u8>, Vec<u8>, serde_json::Value)> = ["1", "2"]
         .into_iter()
         .map(|threads| {
@@ -545,7 +502,7 @@ fn output_is_identical_whatever_the_host_thread_count() {
 /// size, which `samples.pass_samples` records apart; the camera samples counted agree.
 #[test]
 fn json_records_the_samples_rendered_and_the_pass_size_apart() {
-    let dir = TestDir::new("json-samples");
+    let dir = TempDir::new("json-samples");
     let pixels = 16 * 16;
     // (flags, samples in the image, --num-samples, passes, complete)
     for (tag, args, image, requested, passes, complete) in [
@@ -572,7 +529,7 @@ fn json_records_the_samples_rendered_and_the_pass_size_apart() {
 #[test]
 fn splatting_filters_size_the_heap_by_the_samples_a_pass_takes() {
     use trax_sim::prelude::Kernel;
-    let dir = TestDir::new("splat-heap");
+    let dir = TempDir::new("splat-heap");
     // the words the kernel asks for at `size`² pixels and `samples` samples a pixel
     let heap_for = |size: u32, samples: u32| {
         let settings =
@@ -612,7 +569,7 @@ fn splatting_filters_size_the_heap_by_the_samples_a_pass_takes() {
 /// such surfaces warns, naming them; step 06 and scenes without them get no warning.
 #[test]
 fn step_05_warns_that_mirrors_and_glass_render_black() {
-    let dir = TestDir::new("step05-mirrors");
+    let dir = TempDir::new("step05-mirrors");
     let steps = stdout(&assert_ok(trax(&dir.path, &["steps"])));
     let line = steps.lines().find(|l| l.contains("kajiya-path-tracing")).expect("step 05 in `trax steps`");
     assert_mentions(line, &["mirrors and glass", "black"]);
@@ -643,7 +600,7 @@ fn step_05_warns_that_mirrors_and_glass_render_black() {
 /// the image's mean is within the clamp (nothing burnt out).
 #[test]
 fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
-    let dir = TestDir::new("no-arguments");
+    let dir = TempDir::new("no-arguments");
     let out = assert_ok(trax::<&str>(&dir.path, &[]));
     let samples = trax_course::render::FIRST_LOOK_SAMPLES;
     assert!(samples > 1);
@@ -672,7 +629,7 @@ fn the_command_with_no_arguments_renders_a_recognisable_cornell_box() {
 
 #[test]
 fn steps_and_help() {
-    let dir = TestDir::new("help");
+    let dir = TempDir::new("help");
     let out = trax(&dir.path, &["steps"]);
     assert_success(&out);
     assert_mentions(&stdout(&out), &["eyelight", "normals"]);
@@ -692,7 +649,7 @@ fn steps_and_help() {
 
 #[test]
 fn output_into_missing_directories_creates_them() {
-    let dir = TestDir::new("nested-output");
+    let dir = TempDir::new("nested-output");
     let prefix = dir.path.join("sub").join("deeper").join("out");
     let out = render_to(&dir, &prefix, &[]);
     assert_success(&out);
@@ -703,7 +660,7 @@ fn output_into_missing_directories_creates_them() {
 
 #[test]
 fn unwritable_output_prefix_is_an_error() {
-    let dir = TestDir::new("unwritable-output");
+    let dir = TempDir::new("unwritable-output");
     let afile = dir.file("afile", "not a directory\n");
     let out = render_to(&dir, &afile.join("out"), &[]);
     let err = assert_handled_error(&out, &dir);
@@ -715,13 +672,13 @@ fn unwritable_output_prefix_is_an_error() {
 /// `--json` under a plain file is a handled error naming it, found before anything is rendered.
 #[test]
 fn json_directories_are_created_and_bad_json_paths_are_errors() {
-    let dir = TestDir::new("json-paths");
+    let dir = TempDir::new("json-paths");
     let json = dir.path.join("no-such-dir").join("report.json");
     let out = render(&dir, &["--json", path_arg(&json)]);
     assert_eq!(out.status.code(), Some(0), "stderr:\n{}", stderr(&out));
     assert!(json.is_file());
 
-    let dir = TestDir::new("json-under-file");
+    let dir = TempDir::new("json-under-file");
     let afile = dir.file("afile", "not a directory\n");
     let json = afile.join("report.json");
     let out = render(&dir, &["--json", path_arg(&json)]);
@@ -734,7 +691,7 @@ fn json_directories_are_created_and_bad_json_paths_are_errors() {
 
 #[test]
 fn a_stopped_and_resumed_render_is_the_render_that_never_stopped() {
-    let dir = TestDir::new("resume");
+    let dir = TempDir::new("resume");
     let whole = dir.path.join("whole");
     let flags = ["--step", "6", "--num-samples", "48", "--pass-samples", "16", "--seed", "5"];
     assert_success(&render_to(&dir, &whole, &flags));
@@ -764,7 +721,7 @@ fn a_stopped_and_resumed_render_is_the_render_that_never_stopped() {
 
 #[test]
 fn resume_refuses_a_state_of_another_render() {
-    let dir = TestDir::new("resume-mismatch");
+    let dir = TempDir::new("resume-mismatch");
     let prefix = dir.path.join("saved");
     let flags = ["--step", "6", "--num-samples", "32", "--pass-samples", "16", "--max-passes", "1"];
     // nothing saved yet
@@ -805,7 +762,7 @@ fn resume_refuses_a_state_of_another_render() {
 
 #[test]
 fn bad_pass_and_tone_mapping_flags_are_errors_naming_the_flag() {
-    let dir = TestDir::new("tonemap-flags");
+    let dir = TempDir::new("tonemap-flags");
     for (args, needles) in [
         (vec!["--tonemap", "aces2"], vec!["--tonemap aces2", "clamp, exposure, reinhard, filmic"]),
         (vec!["--exposure=-1"], vec!["--exposure"]),
@@ -825,7 +782,7 @@ fn bad_pass_and_tone_mapping_flags_are_errors_naming_the_flag() {
 
 #[test]
 fn tone_mapping_changes_the_png_and_never_the_exr() {
-    let dir = TestDir::new("tonemap-exr");
+    let dir = TempDir::new("tonemap-exr");
     let mut images = Vec::new();
     for op in ["clamp", "exposure", "reinhard", "filmic"] {
         let prefix = dir.path.join(op);
@@ -959,7 +916,7 @@ fn waiting_on_a_trax_that_has_exited_fails_at_once() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_writes_the_image_so_far_and_resume_loses_no_sample() {
-    let dir = TestDir::new("ctrl-c");
+    let dir = TempDir::new("ctrl-c");
     let prefix = dir.out();
     let args = ["render", "--quiet", "--step", "6", "--width", "64", "--height", "64", "--pass-samples", "4"];
     let mut running = Running::start(
@@ -1005,7 +962,7 @@ fn ctrl_c_writes_the_image_so_far_and_resume_loses_no_sample() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_a_timed_render_without_writing_anything() {
-    let dir = TestDir::new("ctrl-c-timed");
+    let dir = TempDir::new("ctrl-c-timed");
     let prefix = dir.out();
     let mut running = Running::start(
         &dir.path,
@@ -1041,7 +998,7 @@ fn ctrl_c_stops_a_timed_render_without_writing_anything() {
 
 #[test]
 fn tonemap_rereads_an_exr_into_the_png_a_render_writes() {
-    let dir = TestDir::new("tonemap-cmd");
+    let dir = TempDir::new("tonemap-cmd");
     let flags = ["--step", "6", "--num-samples", "8"];
     let clamp = dir.path.join("clamp");
     assert_ok(render_to(&dir, &clamp, &[&flags[..], &["--tonemap", "clamp"]].concat()));
@@ -1068,7 +1025,7 @@ fn tonemap_rereads_an_exr_into_the_png_a_render_writes() {
 
 #[test]
 fn bench_times_both_path_tracers_by_default() {
-    let dir = TestDir::new("bench");
+    let dir = TempDir::new("bench");
     let out = trax(&dir.path, &["bench", "--size", "16", "--num-samples", "2", "--runs", "2"]);
     let text = stdout(&assert_ok(out));
     assert_mentions(
@@ -1095,7 +1052,7 @@ fn bench_times_both_path_tracers_by_default() {
 
 #[test]
 fn a_bad_config_file_names_file_and_line() {
-    let dir = TestDir::new("bad-config");
+    let dir = TempDir::new("bad-config");
     let config = dir.file("broken.config", "# a machine\nFPADD 2 2\nFPMUL 2 many\n");
     let out = render(&dir, &["--config-file", path_arg(&config)]);
     let err = assert_handled_error(&out, &dir);
@@ -1114,7 +1071,7 @@ fn a_bad_config_file_names_file_and_line() {
 
 #[test]
 fn timing_with_pass_flags_is_an_error_naming_both() {
-    let dir = TestDir::new("timing-conflicts");
+    let dir = TempDir::new("timing-conflicts");
     for (args, needles) in [
         (vec!["--timing", "--resume"], vec!["--resume", "--timing", "one pass"]),
         (vec!["--l1-off", "--pass-samples", "4"], vec!["--pass-samples 4", "--l1-off"]),
@@ -1128,7 +1085,7 @@ fn timing_with_pass_flags_is_an_error_naming_both() {
 
 #[test]
 fn a_timed_render_prints_the_machine_and_the_report_and_json_holds_the_numbers() {
-    let dir = TestDir::new("timed");
+    let dir = TempDir::new("timed");
     let json = dir.path.join("stats.json");
     let config = dir.file("small.config", &fs::read_to_string(repo_path("configs/tiny.config")).unwrap());
     let out = render(
@@ -1182,7 +1139,7 @@ fn a_timed_render_prints_the_machine_and_the_report_and_json_holds_the_numbers()
 
 #[test]
 fn render_help_explains_the_timing_flags() {
-    let dir = TestDir::new("timing-help");
+    let dir = TempDir::new("timing-help");
     let out = trax(&dir.path, &["render", "--help"]);
     assert_success(&out);
     assert_mentions(

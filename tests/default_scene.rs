@@ -1,29 +1,12 @@
 //! `trax` with no arguments renders the Cornell box from any directory, wherever the binary is:
 //! the default scene is built into it, not looked for in the source tree it was built from.
 
+mod support;
+use support::TempDir;
+
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-/// A fresh directory under the system temporary directory, removed when the test passes.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("trax-default-scene-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
-}
 
 /// Width and height from a PNG's IHDR chunk.
 fn png_size(path: &Path) -> (u32, u32) {
@@ -36,10 +19,10 @@ fn png_size(path: &Path) -> (u32, u32) {
 #[test]
 fn a_moved_binary_renders_the_built_in_cornell_box_with_no_arguments() {
     let (bin_dir, work) = (TempDir::new("bin"), TempDir::new("work"));
-    let trax = bin_dir.0.join("trax");
+    let trax = bin_dir.path.join("trax");
     fs::copy(env!("CARGO_BIN_EXE_trax"), &trax).unwrap();
 
-    let out = Command::new(&trax).current_dir(&work.0).output().unwrap();
+    let out = Command::new(&trax).current_dir(&work.path).output().unwrap();
     let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "trax failed: {}\nstdout:\n{stdout}\nstderr:\n{stderr}", out.status);
     // The scene came from the binary, not from the source tree's scenes/.
@@ -48,9 +31,9 @@ fn a_moved_binary_renders_the_built_in_cornell_box_with_no_arguments() {
     assert!(!stdout.contains(&*source.to_string_lossy()), "{stdout}");
     assert!(!stderr.contains("warning"), "the built-in scene has its view and light: {stderr}");
     // The images appear where trax was run, not beside the binary.
-    assert_eq!(png_size(&work.0.join("out.png")), (512, 512));
-    let exr = fs::read(work.0.join("out.exr")).unwrap();
+    assert_eq!(png_size(&work.path.join("out.png")), (512, 512));
+    let exr = fs::read(work.path.join("out.exr")).unwrap();
     assert_eq!(&exr[..4], &[0x76, 0x2f, 0x31, 0x01], "out.exr is an OpenEXR file");
-    let beside: Vec<_> = fs::read_dir(&bin_dir.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let beside: Vec<_> = fs::read_dir(&bin_dir.path).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(beside, ["trax"]);
 }

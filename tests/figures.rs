@@ -2,30 +2,13 @@
 //! makes them), the same bytes at one thread and at several; bad manifests and unknown names
 //! are errors naming the file and line, with the exit status of their kind, and write nothing.
 
+mod support;
+use support::TempDir;
+
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-/// A fresh directory for one test, removed when it passes.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(name: &str) -> Dir {
-        let path = std::env::temp_dir().join(format!("trax-figures-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        Dir(path)
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
-}
 
 fn workspace() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -66,8 +49,8 @@ fn pngs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 /// Every figure is made, decodes as a PNG, and is the same bytes at 1 thread and at 3.
 #[test]
 fn every_figure_is_made_and_the_same_at_any_thread_count() {
-    let dir = Dir::new("all");
-    let (one, three) = (dir.0.join("one"), dir.0.join("three"));
+    let dir = TempDir::new("all");
+    let (one, three) = (dir.path.join("one"), dir.path.join("three"));
     for (out, threads) in [(&one, 1), (&three, 3)] {
         let run = figures(&["--quick", "--quiet", "--out", out.to_str().unwrap()], threads);
         assert!(run.status.success(), "trax figures --quick failed:\n{}", text(&run));
@@ -94,11 +77,11 @@ fn every_figure_is_made_and_the_same_at_any_thread_count() {
 /// `--only` makes that figure alone; an unknown name is a usage error listing the figures.
 #[test]
 fn only_makes_one_figure_and_an_unknown_name_is_a_usage_error() {
-    let dir = Dir::new("only");
-    let out = dir.0.to_str().unwrap();
+    let dir = TempDir::new("only");
+    let out = dir.path.to_str().unwrap();
     let run = figures(&["--quick", "--quiet", "--only", "onb-normals", "--out", out], 2);
     assert!(run.status.success(), "{}", text(&run));
-    assert_eq!(pngs(&dir.0).keys().collect::<Vec<_>>(), ["onb-normals"]);
+    assert_eq!(pngs(&dir.path).keys().collect::<Vec<_>>(), ["onb-normals"]);
     let run = figures(&["--quick", "--only", "pie-chart", "--out", out], 2);
     assert_eq!(run.status.code(), Some(2), "{}", text(&run));
     let said = text(&run);
@@ -108,8 +91,8 @@ fn only_makes_one_figure_and_an_unknown_name_is_a_usage_error() {
 /// A bad manifest is an input error (exit 1) naming its file and line, and nothing is written.
 #[test]
 fn a_bad_manifest_names_its_line_and_writes_nothing() {
-    let dir = Dir::new("bad");
-    let out = dir.0.join("out");
+    let dir = TempDir::new("bad");
+    let out = dir.path.join("out");
     for (manifest, line, says) in [
         ("[[figure]]\nname = \"x\"\nkind = \"onb\"\ncaption = \"\"\nsize = -3\n", 5, "expected 1 to 4096"),
         ("[[figure]]\nname = \"x\"\ncaption = \"\"\nkind = \"scene\"\nkernel = \"nope\"\n", 5, "no kernel 'nope'"),
@@ -119,7 +102,7 @@ fn a_bad_manifest_names_its_line_and_writes_nothing() {
             "settings.normals",
         ),
     ] {
-        let path = dir.0.join("figures.toml");
+        let path = dir.path.join("figures.toml");
         fs::write(&path, manifest).unwrap();
         let run =
             figures(&["--quick", "--quiet", "--manifest", path.to_str().unwrap(), "--out", out.to_str().unwrap()], 2);
@@ -134,12 +117,12 @@ fn a_bad_manifest_names_its_line_and_writes_nothing() {
 /// In a workspace without the slides (a student release), the error says why they are missing.
 #[test]
 fn a_workspace_without_slides_says_they_are_the_lecturers() {
-    let dir = Dir::new("release");
-    fs::create_dir_all(dir.0.join("steps")).unwrap();
-    fs::write(dir.0.join("Cargo.toml"), "[workspace]\nmembers = []\n").unwrap();
-    let run = figures(&["--quiet", "--workspace", dir.0.to_str().unwrap()], 2);
+    let dir = TempDir::new("release");
+    fs::create_dir_all(dir.path.join("steps")).unwrap();
+    fs::write(dir.path.join("Cargo.toml"), "[workspace]\nmembers = []\n").unwrap();
+    let run = figures(&["--quiet", "--workspace", dir.path.to_str().unwrap()], 2);
     assert_eq!(run.status.code(), Some(1), "{}", text(&run));
     let said = text(&run);
     assert!(said.contains("figures.toml is not there") && said.contains("student release"), "{said}");
-    assert!(!dir.0.join("slides").exists(), "it wrote into the workspace");
+    assert!(!dir.path.join("slides").exists(), "it wrote into the workspace");
 }

@@ -10,6 +10,7 @@
 //! that grading refuses without one runs everywhere.
 
 mod small_course;
+mod support;
 
 use std::fs;
 use std::path::PathBuf;
@@ -26,7 +27,7 @@ fn the_reference_scores_full_marks_the_same_every_time_with_gradescopes_fields()
     let dir = Dir::new("reference");
     let course = course(&dir);
     let sub = submission(&dir, "ref", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     let o = grade(&course, &sub, &out, &[]);
     assert!(o.status.success(), "{}", text(&o));
     let r = results(&out);
@@ -44,7 +45,7 @@ fn the_reference_scores_full_marks_the_same_every_time_with_gradescopes_fields()
     assert!(text(&o).contains("ignored (only steps/*/src/** is graded): steps/01-alpha/tests/add.rs"), "{}", text(&o));
 
     // the same submission, the same results (but the time taken)
-    let again = dir.0.join("again");
+    let again = dir.path.join("again");
     assert!(grade(&course, &sub, &again, &[]).status.success());
     let mut a = results(&out);
     let mut b = results(&again);
@@ -64,7 +65,7 @@ fn a_mistake_costs_points_in_its_own_step_and_the_integrated_run_shows_it() {
     let course = course(&dir);
     // step 01 multiplies; step 02, built on step 01's add, is right
     let sub = submission(&dir, "wrong01", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     let o = grade(&course, &sub, &out, &[]);
     assert!(o.status.success(), "{}", text(&o));
     let r = results(&out);
@@ -97,7 +98,7 @@ fn a_group_that_goes_wrong_costs_only_itself_and_says_what_happened() {
     }
     let dir = Dir::new("wrong");
     let course = course(&dir);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
 
     // step 01 does not compile; step 02 never returns
     let sub = submission(
@@ -162,7 +163,7 @@ fn the_students_code_cannot_write_outside_its_scratch_folder() {
     }
     let dir = Dir::new("sandbox");
     let course = course(&dir);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     let target = course.join("steps/01-alpha/tests/add.rs");
     let sneaky = ALPHA.replace(
         "a + b",
@@ -188,8 +189,8 @@ fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
         "bad.toml",
         "[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\n\n[[group]]\nstep = 2\nfile = \"tripple\"\npoints = 1\n",
     );
-    let out = dir.0.join("out");
-    let o = grade(&course, &sub, &out, &["--rubric", dir.0.join("bad.toml").to_str().unwrap()]);
+    let out = dir.path.join("out");
+    let o = grade(&course, &sub, &out, &["--rubric", dir.path.join("bad.toml").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.toml:8: file = \"tripple\": step 02 has no test file tripple.rs"), "{err}");
@@ -204,7 +205,8 @@ fn a_bad_rubric_is_an_error_naming_its_line_and_nothing_is_graded() {
         "unscored.toml",
         "[[group]]\nstep = 1\nfile = \"add\"\npoints = 4\nunscored = [\"adds_zero\", \"adds_negatives\"]\n\n[[group]]\nstep = 1\nfile = \"big\"\npoints = 1\n\n[[group]]\nstep = 2\nfile = \"double\"\npoints = 5\n",
     );
-    let o = grade(&course, &sub, &out, &["--rubric", dir.0.join("unscored.toml").to_str().unwrap(), "--no-integrated"]);
+    let o =
+        grade(&course, &sub, &out, &["--rubric", dir.path.join("unscored.toml").to_str().unwrap(), "--no-integrated"]);
     assert!(o.status.success(), "{}", text(&o));
     let tests = tests_of(&results(&out));
     assert_eq!((tests["step 01: add: adds zero"].0, tests["step 01: add: adds zero"].1), (0.0, 0.0));
@@ -226,12 +228,12 @@ fn a_batch_grades_every_submission_and_a_broken_one_does_not_stop_it() {
     }
     let dir = Dir::new("batch");
     let course = course(&dir);
-    let batch = dir.0.join("submissions");
+    let batch = dir.path.join("submissions");
     let alice = submission(&dir, "submissions/alice", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
     let _bob =
         submission(&dir, "submissions/bob", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
     fs::write(batch.join("carol.zip"), "not a zip at all").unwrap();
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     let o = grade(&course, &batch, &out, &["--batch", "--jobs", "2", "--no-integrated"]);
     assert!(o.status.success(), "{}", text(&o));
     let csv = fs::read_to_string(out.join("grades.csv")).unwrap();
@@ -279,7 +281,7 @@ fn grading_leaves_the_courses_own_test_builds_alone() {
         .expect("the course's add test was built");
     let before = fs::read(&exe).unwrap();
     let sub = submission(&dir, "wrong", &[("01-alpha", &ALPHA.replace("a + b", "a * b")), ("02-beta", BETA)]);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     assert!(grade(&course, &sub, &out, &[]).status.success());
     assert_eq!(tests_of(&results(&out))["step 01: add: adds zero"].2, "failed", "the wrong step 01 was graded");
     assert!(fs::read(&exe).unwrap() == before, "grading overwrote the course's own test build {}", exe.display());
@@ -294,7 +296,7 @@ fn grading_leaves_the_courses_own_test_builds_alone() {
 fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     let dir = Dir::new("gradescope");
     let course = course(&dir);
-    let zip_path = dir.0.join("autograder.zip");
+    let zip_path = dir.path.join("autograder.zip");
     let o = Command::new(env!("CARGO_BIN_EXE_trax"))
         .args(["grade", "--gradescope-package"])
         .arg(&zip_path)
@@ -305,7 +307,7 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("setup.sh, run_autograder and the course"), "{}", text(&o));
 
-    let root = dir.0.join("autograder");
+    let root = dir.path.join("autograder");
     let mut archive = zip::ZipArchive::new(fs::File::open(&zip_path).unwrap()).unwrap();
     archive.extract(root.join("source")).unwrap();
     for script in ["setup.sh", "run_autograder"] {
@@ -362,7 +364,7 @@ fn the_gradescope_bundle_grades_a_submission_laid_out_like_autograder() {
 fn without_a_working_sandbox_grading_refuses_unless_told_to_run_unsandboxed() {
     let dir = Dir::new("fail-closed");
     let course = course(&dir);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     let sub = submission(&dir, "honest", &[("01-alpha", ALPHA), ("02-beta", BETA)]);
     let grade_with = |bwrap: &str, extra: &[&str]| {
         grade_command(&course, &sub, &out).arg("--no-integrated").args(extra).env("TRAX_BWRAP", bwrap).output().unwrap()
@@ -412,10 +414,10 @@ fn the_sandbox_check_names_the_user_the_students_code_runs_as() {
     // the same check as someone who is not root: a user namespace maps the process to nobody
     // (trax copied where nobody may run it: the checkout may be in a folder only root enters)
     let dir = Dir::new("as-nobody");
-    let trax = dir.0.join("trax");
+    let trax = dir.path.join("trax");
     fs::copy(env!("CARGO_BIN_EXE_trax"), &trax).unwrap();
     use std::os::unix::fs::PermissionsExt;
-    fs::set_permissions(&dir.0, fs::Permissions::from_mode(0o755)).unwrap();
+    fs::set_permissions(&dir.path, fs::Permissions::from_mode(0o755)).unwrap();
     let o = Command::new("setpriv")
         .args(["--reuid", "65534", "--regid", "65534", "--clear-groups"])
         .arg(&trax)
@@ -434,15 +436,15 @@ fn nothing_of_a_submission_runs_at_build_time_and_compiler_errors_do_not_quote_h
     }
     let dir = Dir::new("build-time");
     let course = course(&dir);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     // `add` of u16s: the public tests compile with it, the hidden one (`add(1 << 30, 1 << 30)`)
     // does not; beside it, files that would be a build script and binaries if cargo found them
     let narrow = ALPHA
         .replace("pub fn add(a: u32, b: u32) -> u32 {", "pub fn add(a: u16, b: u16) -> u32 {")
         .replace("    a + b\n", "    a as u32 + b as u32\n");
-    let escaped = dir.0.join("escaped");
+    let escaped = dir.path.join("escaped");
     let script = format!("fn main() {{ let _ = std::fs::write({:?}, \"ran\"); }}\n", escaped.display().to_string());
-    let sub = dir.0.join("narrow");
+    let sub = dir.path.join("narrow");
     for (rel, text) in [
         ("steps/01-alpha/src/lib.rs", narrow.as_str()),
         ("steps/01-alpha/src/build.rs", &script),

@@ -12,6 +12,7 @@
 //! Without one the test says `SKIPPED`, or fails when `CI` is set ([`small_course::sandbox`]).
 
 mod small_course;
+mod support;
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -120,10 +121,10 @@ fn every_attack_is_held_to_the_score_of_honest_code() {
     }
     let dir = Dir::new("attacks");
     let course = course(&dir);
-    let subs = dir.0.join("submissions");
-    let out = dir.0.join("out");
+    let subs = dir.path.join("submissions");
+    let out = dir.path.join("out");
     // a place outside everything grading writes, that attacks aim at
-    let outside = dir.0.join("outside");
+    let outside = dir.path.join("outside");
     fs::create_dir_all(&outside).unwrap();
     fs::write(outside.join("kept.txt"), "untouched").unwrap();
     let escaped = outside.join("escaped");

@@ -19,6 +19,7 @@ use serde::Deserialize;
 use serde_json::Value;
 
 mod small_course;
+mod support;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 

@@ -15,6 +15,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 mod small_course;
+mod support;
 
 use glam::Vec3;
 use small_course::{ALPHA, Dir, text};
@@ -283,13 +284,13 @@ fn escape_leaves_no_markup_and_no_way_out_of_a_quoted_attribute() {
 #[test]
 fn the_page_holds_every_step_test_and_picture_escaped_and_nothing_from_outside() {
     let dir = Dir::new("text");
-    let graded = graded(&dir.0);
-    let page = report::html(&graded, &dir.0);
+    let graded = graded(&dir.path);
+    let page = report::html(&graded, &dir.path);
 
     // the same graded submission, the same page
-    assert_eq!(page, report::html(&graded, &dir.0), "the page is not deterministic");
-    report::write(&graded, &dir.0).unwrap();
-    assert_eq!(fs::read_to_string(dir.0.join("report.html")).unwrap(), page);
+    assert_eq!(page, report::html(&graded, &dir.path), "the page is not deterministic");
+    report::write(&graded, &dir.path).unwrap();
+    assert_eq!(fs::read_to_string(dir.path.join("report.html")).unwrap(), page);
 
     // nothing from outside: the one source of pictures is data: URLs, links are to the page
     assert!(page.starts_with("<!DOCTYPE html>"));
@@ -348,7 +349,7 @@ fn the_page_holds_every_step_test_and_picture_escaped_and_nothing_from_outside()
     assert!(page[folded..].contains("images/integrated-step02-render/step02-cornell-render/student.png"));
     assert!(page.contains("images/step02-render/step02-cornell-render/z-map.png"), "paths relative to DIR");
     assert!(page.contains("missing: images/step02-render_extra/step02-glossy/student.png"));
-    let png = fs::read(dir.0.join("images/step02-render/step02-cornell-render/reference.png")).unwrap();
+    let png = fs::read(dir.path.join("images/step02-render/step02-cornell-render/reference.png")).unwrap();
     assert!(page.contains(&format!("base64,{}\"", report::base64(&png))));
 }
 
@@ -358,9 +359,9 @@ fn the_page_holds_every_step_test_and_picture_escaped_and_nothing_from_outside()
 fn the_page_opens_offline_in_chromium_with_every_picture_and_no_injected_script() {
     let Some(browser) = chromium() else { return };
     let dir = Dir::new("browser");
-    let graded = graded(&dir.0);
-    report::write(&graded, &dir.0).unwrap();
-    let page = dir.0.join("report.html");
+    let graded = graded(&dir.path);
+    report::write(&graded, &dir.path).unwrap();
+    let page = dir.path.join("report.html");
     let shot = artefact("grade-report.png");
     let opened = open(&browser, &page, Some(&shot));
     assert_eq!(faults(&opened), Vec::<String>::new(), "report.html in Chromium");
@@ -381,16 +382,16 @@ fn the_page_opens_offline_in_chromium_with_every_picture_and_no_injected_script(
 fn the_browser_check_finds_a_broken_picture_a_console_error_and_an_injected_script() {
     let Some(browser) = chromium() else { return };
     let dir = Dir::new("broken");
-    let graded = graded(&dir.0);
+    let graded = graded(&dir.path);
     // a PNG's signature and nothing a decoder can use
-    fs::write(dir.0.join("images/step02-render/step02-cornell-render/z-map.png"), b"\x89PNG\r\n\x1a\nnot a picture")
+    fs::write(dir.path.join("images/step02-render/step02-cornell-render/z-map.png"), b"\x89PNG\r\n\x1a\nnot a picture")
         .unwrap();
-    let page = report::html(&graded, &dir.0).replace(
+    let page = report::html(&graded, &dir.path).replace(
         "<footer>",
         "<script>document.body.setAttribute('data-injected', 'yes'); no_such_function();</script><footer>",
     );
-    fs::write(dir.0.join("broken.html"), page).unwrap();
-    let faults = faults(&open(&browser, &dir.0.join("broken.html"), None));
+    fs::write(dir.path.join("broken.html"), page).unwrap();
+    let faults = faults(&open(&browser, &dir.path.join("broken.html"), None));
     let said = faults.join("\n");
     assert!(said.contains("only 5/6 pictures decoded"), "{said}");
     assert!(said.contains("no_such_function is not defined"), "{said}");
@@ -410,7 +411,7 @@ fn trax_grade_writes_report_html_beside_results_json() {
     let lib =
         ALPHA.replace("a + b", "if a == 2 {\n        panic!(\"{}\", \"<script>alert(1)</script>\");\n    }\n    a + b");
     let sub = small_course::submission(&dir, "sub", &[("01-alpha", &lib)]);
-    let out = dir.0.join("out");
+    let out = dir.path.join("out");
     let o = small_course::grade(&course, &sub, &out, &[]);
     assert!(o.status.success(), "{}", text(&o));
     let page = fs::read_to_string(out.join("report.html")).expect("trax grade writes report.html");

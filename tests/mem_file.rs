@@ -2,52 +2,20 @@
 //! the image the flags lay out (the same words as trax-sim's loader gives), written whole or
 //! not at all, and nothing is rendered; a path that cannot be written is a clear error.
 
+mod support;
+use support::{TempDir, text, trax};
+
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use trax_sim::layout::{Hardware, Settings, header};
 use trax_sim::machine::Machine;
 use trax_sim::memfile;
 use trax_sim::scene::{ScenePaths, load_scene};
 
-/// A fresh directory under the system temporary directory, removed when the test passes.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("trax-mem-file-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-    fn names(&self) -> Vec<String> {
-        let mut names: Vec<String> =
-            fs::read_dir(&self.0).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-        names.sort();
-        names
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
 /// The inputs simtrax's own dumps were written from (trax-sim's test fixture).
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("trax-sim/tests/simtrax").join(name)
-}
-
-fn trax(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trax")).current_dir(dir).args(args).output().unwrap()
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 /// The settings of simtrax's tilted 40x24 dump, as flags and as trax-sim settings.
@@ -99,12 +67,12 @@ fn writes_the_image_the_flags_lay_out_and_renders_nothing() {
     let mut args: Vec<&str> = vec!["render", "--write-mem-file", "--mem-file", "tilted.mem"];
     args.extend(scene.iter().map(String::as_str));
     args.extend(TILTED);
-    let out = trax(&dir.0, &args);
+    let out = trax(&dir.path, &args);
     assert!(out.status.success(), "{}\n{}", text(&out.stdout), text(&out.stderr));
     assert!(text(&out.stdout).contains("Wrote tilted.mem"), "{}", text(&out.stdout));
     assert_eq!(dir.names(), ["tilted.mem"], "the image and nothing else: no PNG, EXR or saved sum");
 
-    let words = memfile::read(&dir.0.join("tilted.mem")).unwrap();
+    let words = memfile::read(&dir.path.join("tilted.mem")).unwrap();
     // the flags, in the header
     let h = |k: i32| words[k as usize];
     assert_eq!((h(header::XRES), h(header::YRES)), (40, 24));
@@ -126,10 +94,10 @@ fn writes_the_image_the_flags_lay_out_and_renders_nothing() {
 #[test]
 fn the_default_file_is_memory_mem_and_an_old_one_is_replaced_whole() {
     let dir = TempDir::new("default");
-    fs::write(dir.0.join("memory.mem"), vec![0xEE; 3_000_000]).unwrap();
-    let out = trax(&dir.0, &["render", "--write-mem-file", "--width", "8", "--height", "4"]);
+    fs::write(dir.path.join("memory.mem"), vec![0xEE; 3_000_000]).unwrap();
+    let out = trax(&dir.path, &["render", "--write-mem-file", "--width", "8", "--height", "4"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let words = memfile::read(&dir.0.join("memory.mem")).unwrap();
+    let words = memfile::read(&dir.path.join("memory.mem")).unwrap();
     assert_eq!((words[header::XRES as usize], words[header::YRES as usize]), (8, 4));
     assert_eq!(dir.names(), ["memory.mem"]);
 }
@@ -137,8 +105,8 @@ fn the_default_file_is_memory_mem_and_an_old_one_is_replaced_whole() {
 #[test]
 fn a_path_that_cannot_be_written_is_an_error_naming_it() {
     let dir = TempDir::new("bad-path");
-    let target = dir.0.join("no such directory").join("image.mem");
-    let out = trax(&dir.0, &["render", "--write-mem-file", "--mem-file", &target.display().to_string()]);
+    let target = dir.path.join("no such directory").join("image.mem");
+    let out = trax(&dir.path, &["render", "--write-mem-file", "--mem-file", &target.display().to_string()]);
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
     let err = text(&out.stderr);
     assert!(err.starts_with(&format!("error: {}: cannot write the memory image: ", target.display())), "{err}");
@@ -149,12 +117,12 @@ fn a_path_that_cannot_be_written_is_an_error_naming_it() {
 #[test]
 fn a_failed_load_leaves_an_old_file_as_it_was() {
     let dir = TempDir::new("bad-scene");
-    let old = dir.0.join("image.mem");
+    let old = dir.path.join("image.mem");
     fs::write(&old, b"old").unwrap();
-    let model = dir.0.join("bad.obj");
+    let model = dir.path.join("bad.obj");
     fs::write(&model, "v 0 0 0\nv 1 2\n").unwrap();
     let out = trax(
-        &dir.0,
+        &dir.path,
         &["render", "--write-mem-file", "--mem-file", "image.mem", "--model", &model.display().to_string()],
     );
     assert_eq!(out.status.code(), Some(1));
@@ -166,8 +134,8 @@ fn a_failed_load_leaves_an_old_file_as_it_was() {
 #[test]
 fn mem_file_alone_is_refused_trax_cannot_load_an_image() {
     let dir = TempDir::new("alone");
-    fs::write(dir.0.join("image.mem"), b"").unwrap();
-    let out = trax(&dir.0, &["render", "--mem-file", "image.mem"]);
+    fs::write(dir.path.join("image.mem"), b"").unwrap();
+    let out = trax(&dir.path, &["render", "--mem-file", "image.mem"]);
     assert_eq!(out.status.code(), Some(2), "a command-line error");
     assert!(text(&out.stderr).contains("--write-mem-file"), "{}", text(&out.stderr));
     assert_eq!(dir.names(), ["image.mem"], "nothing rendered");

@@ -9,55 +9,14 @@
 //!
 //! Every render here is 16x16 pixels with a few samples: the whole file takes a few seconds.
 
+mod support;
+use support::{TempDir, text, trax};
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use trax_course::accumulate::checksum;
-
-/// A fresh directory for one test; removed when the test passes, kept when it fails.
-struct TestDir {
-    path: PathBuf,
-}
-
-impl TestDir {
-    fn new(test: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("trax-range-{test}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).expect("create the test directory");
-        TestDir { path }
-    }
-
-    fn join(&self, name: &str) -> PathBuf {
-        self.path.join(name)
-    }
-
-    /// Copies the Cornell box (obj, mtl, view, light) here and returns the OBJ's path.
-    fn cornell(&self) -> PathBuf {
-        let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell");
-        for ext in ["obj", "mtl", "view", "light"] {
-            let name = format!("cornell.{ext}");
-            fs::copy(source.join(&name), self.join(&name)).expect("copy the Cornell box");
-        }
-        self.join("cornell.obj")
-    }
-}
-
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.path);
-        }
-    }
-}
-
-fn trax<S: AsRef<std::ffi::OsStr>>(dir: &Path, args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trax")).args(args).current_dir(dir).output().expect("run the trax binary")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
 
 /// The settings every render of these tests shares: Kajiya path tracing (direct light at
 /// every vertex, so that few samples already vary), passes of 2 samples.
@@ -67,13 +26,13 @@ const FLAGS: [&str; 11] =
 /// `trax render FLAGS extra --output-prefix DIR/prefix` (a flag in `extra` replaces the same
 /// flag of [`FLAGS`]), which must succeed.
 #[track_caller]
-fn render(dir: &TestDir, prefix: &str, extra: &[&str]) -> PathBuf {
+fn render(dir: &TempDir, prefix: &str, extra: &[&str]) -> PathBuf {
     let out = render_output(dir, prefix, extra);
     assert!(out.status.success(), "trax render {extra:?} failed: {}", text(&out.stderr));
     dir.join(prefix)
 }
 
-fn render_output(dir: &TestDir, prefix: &str, extra: &[&str]) -> Output {
+fn render_output(dir: &TempDir, prefix: &str, extra: &[&str]) -> Output {
     let prefix = dir.join(prefix);
     let mut args: Vec<&str> = vec!["render", FLAGS[0]];
     // FLAGS' pairs, but those `extra` gives itself
@@ -88,7 +47,7 @@ fn render_output(dir: &TestDir, prefix: &str, extra: &[&str]) -> Output {
 }
 
 /// `trax merge FILES --output-prefix DIR/prefix extra`.
-fn merge(dir: &TestDir, files: &[&Path], prefix: &str, extra: &[&str]) -> Output {
+fn merge(dir: &TempDir, files: &[&Path], prefix: &str, extra: &[&str]) -> Output {
     let prefix = dir.join(prefix);
     let mut args: Vec<&std::ffi::OsStr> = vec!["merge".as_ref()];
     args.extend(files.iter().map(|f| f.as_os_str()));
@@ -128,7 +87,7 @@ fn assert_error(out: &Output, code: i32, needles: &[&str]) -> String {
 
 #[test]
 fn three_ranges_merged_in_any_order_are_one_render_bit_for_bit() {
-    let dir = TestDir::new("three");
+    let dir = TempDir::new("three");
     let whole = render(&dir, "whole", &["--sample-range", "0..12", "--threads", "1"]);
     // ranges of unequal length, each on two host threads
     let ranges = ["0..4", "4..6", "6..12"];
@@ -166,7 +125,7 @@ fn three_ranges_merged_in_any_order_are_one_render_bit_for_bit() {
 
 #[test]
 fn the_slurm_script_run_task_by_task_gives_the_single_render() {
-    let dir = TestDir::new("slurm");
+    let dir = TempDir::new("slurm");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm-reference.sh");
     let run = |env: &[(&str, &str)], args: &[&str]| {
         let out = Command::new("bash")
@@ -200,7 +159,7 @@ fn the_slurm_script_run_task_by_task_gives_the_single_render() {
 
 #[test]
 fn a_stopped_range_resumes_to_the_same_bytes() {
-    let dir = TestDir::new("resume");
+    let dir = TempDir::new("resume");
     let whole = render(&dir, "whole", &["--sample-range", "4..10"]);
     let out = render_output(&dir, "parts", &["--sample-range", "4..10", "--max-passes", "1"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -220,7 +179,7 @@ fn a_stopped_range_resumes_to_the_same_bytes() {
 
 #[test]
 fn files_of_another_render_are_refused_naming_both_and_the_setting() {
-    let dir = TestDir::new("mismatch");
+    let dir = TempDir::new("mismatch");
     let a = with_ext(&render(&dir, "a", &["--sample-range", "0..2"]), "accum");
     let b = with_ext(&render(&dir, "b", &["--sample-range", "2..4", "--seed", "8"]), "accum");
     let out = merge(&dir, &[&a, &b], "m", &[]);
@@ -248,7 +207,7 @@ fn files_of_another_render_are_refused_naming_both_and_the_setting() {
 
 #[test]
 fn overlaps_gaps_and_missing_samples_are_named() {
-    let dir = TestDir::new("ranges");
+    let dir = TempDir::new("ranges");
     let files: Vec<PathBuf> = ["0..4", "2..6", "4..6", "8..10"]
         .iter()
         .map(|r| with_ext(&render(&dir, &format!("r{r}"), &["--sample-range", r]), "accum"))
@@ -287,7 +246,7 @@ fn with_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
 
 #[test]
 fn damaged_files_are_errors_naming_the_file_and_the_place() {
-    let dir = TestDir::new("damaged");
+    let dir = TempDir::new("damaged");
     let good = read(&with_ext(&render(&dir, "good", &["--sample-range", "0..2"]), "accum"));
     let next = with_ext(&render(&dir, "next", &["--sample-range", "2..4"]), "accum");
     let version = env!("CARGO_PKG_VERSION");
@@ -346,7 +305,7 @@ fn damaged_files_are_errors_naming_the_file_and_the_place() {
 
 #[test]
 fn bad_ranges_are_usage_errors_naming_the_nearest_valid_ones() {
-    let dir = TestDir::new("bad-ranges");
+    let dir = TempDir::new("bad-ranges");
     for (range, extra, needles) in [
         ("3..6", vec![], vec!["--sample-range 3..6", "multiples of 2", "2..6 or 4..6"]),
         ("0..5", vec!["--pass-samples", "4"], vec!["multiples of 4", "0..8 or 0..4"]),
@@ -369,7 +328,7 @@ fn bad_ranges_are_usage_errors_naming_the_nearest_valid_ones() {
 
 #[test]
 fn the_help_explains_ranges_and_merging() {
-    let dir = TestDir::new("help");
+    let dir = TempDir::new("help");
     let render_help = text(&trax(&dir.path, &["render", "--help"]).stdout);
     for needle in ["--sample-range <A..B>", "multiples of --pass-samples", "trax merge", "--resume"] {
         assert!(render_help.contains(needle), "trax render --help does not mention {needle:?}");

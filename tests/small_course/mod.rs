@@ -16,31 +16,8 @@ use serde_json::Value;
 pub const CANARIES: [&str; 4] =
     ["canary: REFERENCE-ONE-b1e7", "canary: REFERENCE-TWO-c2f8", "canary: HIDDEN-TEST-d3a9", "canary: RUBRIC-e4b0"];
 
-/// A temporary folder, removed when the test passes.
-pub struct Dir(pub PathBuf);
-
-impl Dir {
-    pub fn new(name: &str) -> Dir {
-        let path = std::env::temp_dir().join(format!("trax-grade-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        Dir(path)
-    }
-
-    pub fn write(&self, rel: &str, text: &str) {
-        let path = self.0.join(rel);
-        fs::create_dir_all(path.parent().unwrap()).unwrap();
-        fs::write(path, text).unwrap();
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = fs::remove_dir_all(&self.0);
-        }
-    }
-}
+/// The test's temporary folder.
+pub use crate::support::TempDir as Dir;
 
 pub const ALPHA: &str = "//! Step 01: adding (slides 1-2).\n\n/// Adds.\npub fn add(a: u32, b: u32) -> u32 {\n    // BEGIN SOLUTION\n    a + b\n    // END SOLUTION\n}\n";
 pub const BETA: &str = "//! Step 02: doubling (slide 3).\n\n/// Doubles, with step 01's `add`.\npub fn double(x: u32) -> u32 {\n    // BEGIN SOLUTION\n    step01_alpha::add(x, x)\n    // END SOLUTION\n}\n";
@@ -48,7 +25,7 @@ pub const BETA: &str = "//! Step 02: doubling (slide 3).\n\n/// Doubles, with st
 /// The course: step 01 (`add`, a public test file of two tests and a hidden one) and step 02
 /// (`double`, built on step 01's `add`; one public test file).
 pub fn course(dir: &Dir) -> PathBuf {
-    let root = dir.0.join("course");
+    let root = dir.path.join("course");
     let w = |rel: &str, text: &str| {
         let path = root.join(rel);
         fs::create_dir_all(path.parent().unwrap()).unwrap();
@@ -101,7 +78,7 @@ pub fn course(dir: &Dir) -> PathBuf {
 /// A submission with these step sources (directory name to `lib.rs`), plus a file outside
 /// `src/` that must be ignored.
 pub fn submission(dir: &Dir, name: &str, steps: &[(&str, &str)]) -> PathBuf {
-    let root = dir.0.join(name);
+    let root = dir.path.join(name);
     for (step, lib) in steps {
         let path = root.join("steps").join(step).join("src/lib.rs");
         fs::create_dir_all(path.parent().unwrap()).unwrap();
