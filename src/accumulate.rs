@@ -312,8 +312,8 @@ pub fn hash_files(files: &[(&str, &[u8])]) -> u64 {
 }
 
 /// FNV-1a over the machine's memory, leaving out what passes change or size: the
-/// framebuffer, the sample count (word 17), and the kernel's heap with the memory size (word
-/// 15), which follow the samples of the largest pass a run takes, so that a continuation with
+/// framebuffer, the pass's sample count (word 17, which [`Machine::set_pass_samples`] sets),
+/// and the kernel's heap with the memory size (word 15), which follow the samples of the largest pass a run takes, so that a continuation with
 /// fewer samples left lays out a smaller heap.
 pub fn memory_fingerprint(machine: &Machine) -> u64 {
     let mut h: u64 = 0xCBF2_9CE4_8422_2325;

@@ -9,7 +9,6 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use trax_sim::context::KernelFault;
-use trax_sim::layout::header;
 use trax_sim::panics::Caught;
 use trax_sim::prelude::*;
 use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_timed};
@@ -38,7 +37,7 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     let args = plan.args;
     let acc = &mut plan.acc;
     let kernel = plan.kernel.as_ref();
-    let machine = &plan.machine;
+    let machine = &mut plan.machine;
     let mut model = plan.timing.as_mut().map(|(_, model)| model);
     let state = &plan.files.state;
     let save = |acc: &accumulate::Accumulation| {
@@ -69,7 +68,8 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
         // a pass stopped part way is finished first, with its own sample count
         let samples = if acc.has_partial() { acc.partial_samples } else { per_pass.min(target - acc.samples) };
         let selected: Option<Vec<bool>> = acc.has_partial().then(|| acc.partial_blocks.iter().map(|d| !d).collect());
-        machine.memory().write_i32s(header::NUM_SAMPLES as usize, &[samples as i32]);
+        machine.set_pass_samples(samples);
+        let machine = &*machine;
         let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
         // pass k of the whole sequence, whichever range renders it
         let seed = accumulate::pass_seed(args.seed, acc.first_pass + acc.passes);

@@ -478,7 +478,8 @@ impl<'m> ThreadContext<'m> {
         self.loadi(0, header::YRES)
     }
 
-    /// Samples per pixel (`loadi(0, 17)`, `--num-samples`).
+    /// Samples a pixel this run takes (`loadi(0, 17)`): `--num-samples`, or in a render in
+    /// passes the pass's ([`Machine::pass_samples`](crate::machine::Machine::pass_samples)).
     #[inline]
     pub fn num_samples(&mut self) -> i32 {
         self.loadi(0, header::NUM_SAMPLES)

@@ -121,6 +121,13 @@ impl Hardware {
 pub struct Settings {
     pub width: u32,
     pub height: u32,
+    /// Header word 17 as the machine is laid out ([`header::NUM_SAMPLES`], TRaX's
+    /// `num_samples`, what a kernel reads with
+    /// [`ThreadContext::num_samples`](crate::context::ThreadContext::num_samples)): the samples
+    /// a pixel the kernel takes in one run, and what [`heap_words`](Self::heap_words) is sized
+    /// for. A render in passes lays the machine out for its largest pass and gives each pass its
+    /// own count with [`Machine::set_pass_samples`](crate::machine::Machine::set_pass_samples),
+    /// never more than this.
     pub num_samples: u32,
     pub ray_depth: u32,
     pub epsilon: f32,

@@ -4,7 +4,7 @@ use std::sync::atomic::{AtomicI32, Ordering};
 
 use glam::Vec3;
 
-use crate::layout::{self, Image, Layout, LayoutError, Settings};
+use crate::layout::{self, Image, Layout, LayoutError, Settings, header};
 use crate::memory::{Memory, RegionMap};
 use crate::scene::Scene;
 
@@ -68,8 +68,34 @@ impl Machine {
     pub fn globals(&self) -> &GlobalRegisters {
         &self.globals
     }
+    /// The settings the machine was laid out with: the header as it was before any run.
     pub fn settings(&self) -> &Settings {
         &self.settings
+    }
+
+    /// The samples a pixel the next run's kernel takes: header word 17
+    /// ([`header::NUM_SAMPLES`], what [`ThreadContext::num_samples`] reads). The settings'
+    /// [`num_samples`](Settings::num_samples) until [`set_pass_samples`](Self::set_pass_samples)
+    /// changes it.
+    ///
+    /// [`ThreadContext::num_samples`]: crate::context::ThreadContext::num_samples
+    pub fn pass_samples(&self) -> u32 {
+        self.memory().get(header::NUM_SAMPLES as i64).expect("the header is in memory")
+    }
+
+    /// Sets header word 17 to `samples`, the samples a pixel the kernel takes in the runs that
+    /// follow (a pass of a render in passes). The only writer of that word after
+    /// [`layout::build`]; `&mut self`, so never while a run reads the header.
+    ///
+    /// Panics if `samples` is 0 or more than the settings' `num_samples`, which the kernel's
+    /// heap is sized for.
+    pub fn set_pass_samples(&mut self, samples: u32) {
+        assert!(
+            (1..=self.settings.num_samples).contains(&samples),
+            "a pass of {samples} samples a pixel on a machine laid out for 1 to {}",
+            self.settings.num_samples
+        );
+        self.memory().set(header::NUM_SAMPLES as i64, samples);
     }
     pub fn bvh_depth(&self) -> usize {
         self.image.bvh_depth

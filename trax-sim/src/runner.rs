@@ -44,7 +44,8 @@ pub trait Kernel: Sync {
         self.shade(ctx, pixel)
     }
 
-    /// Heap words the kernel needs with these settings (see [`crate::layout::Settings::heap_words`]).
+    /// Heap words the kernel needs with these settings (see [`crate::layout::Settings::heap_words`]):
+    /// for any run of at most `settings.num_samples` samples a pixel.
     fn heap_words(&self, _settings: &crate::layout::Settings) -> u64 {
         0
     }
@@ -396,7 +397,7 @@ pub fn run_timed(
     let kinds = crate::context::traced_kinds(machine);
     let pixels = machine.width() as u64 * machine.height() as u64;
     let passes = kernel.passes().max(1) as u64;
-    let chunk = timed_chunk(machine.settings().num_samples);
+    let chunk = timed_chunk(machine.pass_samples());
     let chunks = pixels.div_ceil(chunk);
     let start = Instant::now();
     let mut stats = Stats::default();

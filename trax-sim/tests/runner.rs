@@ -41,6 +41,33 @@ fn same_bytes_at_1_2_and_8_host_threads() {
     assert_ne!(m.framebuffer_words(), images[0]);
 }
 
+/// A pass's sample count reaches the kernel through header word 17; the settings keep what the
+/// machine was laid out with.
+#[test]
+fn set_pass_samples_is_what_the_next_run_takes() {
+    let mut m = cornell(4, 2);
+    assert_eq!((m.pass_samples(), m.settings().num_samples), (4, 4));
+    let taken = |m: &Machine| {
+        let seen = std::sync::atomic::AtomicI32::new(0);
+        let kernel = |ctx: &mut ThreadContext, _: Pixel| {
+            seen.store(ctx.num_samples(), std::sync::atomic::Ordering::Relaxed);
+        };
+        run(m, &kernel, &RunOptions { seed: 0, threads: Some(1) }, None).unwrap();
+        seen.into_inner()
+    };
+    assert_eq!(taken(&m), 4);
+    m.set_pass_samples(3);
+    assert_eq!((m.pass_samples(), m.settings().num_samples), (3, 4));
+    assert_eq!(taken(&m), 3);
+    assert_eq!(m.memory().get(trax_sim::layout::header::NUM_SAMPLES as i64), Some(3));
+}
+
+#[test]
+#[should_panic(expected = "a pass of 5 samples a pixel on a machine laid out for 1 to 4")]
+fn a_pass_larger_than_the_layout_is_refused() {
+    cornell(4, 2).set_pass_samples(5);
+}
+
 #[test]
 fn statistics_count_what_the_kernel_did() {
     let m = cornell(16, 8);

@@ -357,6 +357,7 @@ impl Kernel for SplatFilter {
     fn shade_pass(&self, ctx: &mut ThreadContext<'_>, px: Pixel, pass: usize) {
         if pass == 0 { Self::store_samples(ctx, px) } else { self.gather(ctx, px) }
     }
+    /// Every sample of one run: `num_samples` is the most a run takes (a render's largest pass).
     fn heap_words(&self, s: &Settings) -> u64 {
         SAMPLE_WORDS as u64 * s.num_samples as u64 * s.width as u64 * s.height as u64
     }
