@@ -249,8 +249,10 @@ impl RenderArgs {
         <[f32; 3]>::try_from(self.background.as_slice()).unwrap_or([1.0; 3])
     }
 
-    /// The settings the flags ask for; the machine is laid out with a pass's samples instead of
-    /// `num_samples`, and with the kernel's heap (see [`with_heap`](super::with_heap)).
+    /// The settings the flags ask for, as simtrax lays them out: all of `--num-samples` in one
+    /// run (header word 17) and no heap, what `--write-mem-file` writes. A render lays the
+    /// machine out for its largest pass instead, with the kernel's heap at that many samples
+    /// (see [`with_heap`](super::with_heap)).
     pub fn settings(&self) -> Settings {
         Settings {
             width: self.width,

@@ -54,6 +54,8 @@ pub struct Timed {
 
 /// The result of a render, for callers that want more than the files.
 pub struct Rendered {
+    /// The machine as laid out: its settings' `num_samples` is the largest pass (see
+    /// `samples` for the image's).
     pub machine: Machine,
     pub result: RunResult,
     pub scene: Scene,
@@ -106,7 +108,7 @@ pub fn render(args: &RenderArgs) -> Result<Rendered> {
 pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered> {
     let mut plan = plan::Plan::new(args)?;
     let ran = passes::run(&mut plan, cancel)?;
-    let plan::Plan { entry, kernel, tonemap, scene, machine, timing, files, acc, samples, .. } = plan;
+    let plan::Plan { entry, kernel, tonemap, scene, machine, timing, files, acc, total_samples, .. } = plan;
     let (image, tonemap) = outputs::write_images(args, &files, &acc, tonemap)?;
     let timing = timing.map(|(config, model)| Timed {
         machine: model.describe(),
@@ -137,7 +139,7 @@ pub fn render_with(args: &RenderArgs, cancel: &AtomicBool) -> Result<Rendered> {
         timing,
     };
     if let Some(json) = &files.json {
-        outputs::write_json(json, args, samples, &rendered)?;
+        outputs::write_json(json, args, total_samples, &rendered)?;
     }
     Ok(rendered)
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use serde::Serialize;
 use step06_pure_path_tracing::tonemap::{ToneMap, ToneMapKind};
-use trax_sim::layout::Settings;
+use trax_sim::layout::{Hardware, Settings};
 use trax_sim::output;
 use trax_sim::prelude::*;
 use trax_sim::timing::config::MachineConfig;
@@ -88,14 +88,47 @@ pub(super) fn write_images(
 struct JsonReport<'a> {
     kernel: &'a str,
     scene: SceneSummary,
-    /// The settings of the render: `num_samples` is the samples a pixel in the image (what
-    /// was rendered, in all runs), `heap_words` the kernel's heap as laid out.
-    settings: Settings,
+    settings: JsonSettings,
     seed: u64,
     samples: SampleSummary,
     tonemap: String,
     stats: &'a Stats,
     timing: Timing<'a>,
+}
+
+/// The settings of the render: the machine's, but for `num_samples`, the samples a pixel in
+/// the image (what was rendered, in all runs) rather than the pass the machine was laid out
+/// for; `heap_words` is the kernel's heap as laid out (for that pass).
+#[derive(Serialize)]
+struct JsonSettings {
+    width: u32,
+    height: u32,
+    num_samples: u32,
+    ray_depth: u32,
+    epsilon: f32,
+    far: f32,
+    hardware: Hardware,
+    background: [f32; 3],
+    heap_words: u32,
+}
+
+impl JsonSettings {
+    /// `laid_out`, the machine's settings, with the image's `image_samples` a pixel.
+    fn of(laid_out: &Settings, image_samples: u32) -> JsonSettings {
+        let Settings { width, height, num_samples: _, ray_depth, epsilon, far, hardware, background, heap_words } =
+            *laid_out;
+        JsonSettings {
+            width,
+            height,
+            num_samples: image_samples,
+            ray_depth,
+            epsilon,
+            far,
+            hardware,
+            background,
+            heap_words,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -165,7 +198,7 @@ pub(super) fn write_json(path: &Path, args: &RenderArgs, requested: u32, r: &Ren
             bvh_depth: machine.bvh_depth(),
             memory_words: machine.layout().memory_words,
         },
-        settings: Settings { num_samples: r.samples, ..*machine.settings() },
+        settings: JsonSettings::of(machine.settings(), r.samples),
         seed: args.seed,
         samples: SampleSummary {
             per_pixel: r.samples,

@@ -30,7 +30,7 @@ pub(super) struct Ran {
     pub passes_run: u32,
 }
 
-/// Runs the passes `plan.acc` still lacks, up to `plan.samples` (`--num-samples`, or the
+/// Runs the passes `plan.acc` still lacks, up to `plan.total_samples` (`--num-samples`, or the
 /// length of `--sample-range`; or `--max-passes`, or `cancel`), adding each to `plan.acc` and
 /// saving it when the render has more than one pass or renders a range.
 pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
@@ -45,7 +45,7 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     };
 
     let per_pass = acc.pass_samples;
-    let target = plan.samples;
+    let target = plan.total_samples;
     let remaining_passes = target.saturating_sub(acc.samples).div_ceil(per_pass);
     let kernel_passes = kernel.passes().max(1) as u64;
     let pixels = args.width as u64 * args.height as u64;

@@ -29,17 +29,18 @@ pub(super) struct Plan<'a> {
     /// The operator the PNG is tone mapped with, its numbers still to be found from the image.
     pub tonemap: ToneMapKind,
     pub scene: Scene,
-    /// Laid out for the largest pass this run takes ([`largest_pass`]), with the heap the kernel
-    /// asks for at that many samples.
+    /// Laid out for the largest pass this run takes ([`largest_pass`]: its settings'
+    /// `num_samples`, header word 17 before the first pass), with the heap the kernel asks for at
+    /// that many samples. Each pass sets its own count ([`Machine::set_pass_samples`]).
     pub machine: Machine,
     /// The machine and its model, for a timed render.
     pub timing: Option<(MachineConfig, TimingModel)>,
     pub files: Files,
     /// The sum the render starts from: empty, or the saved render it continues.
     pub acc: Accumulation,
-    /// The samples a pixel the sums are to hold when the render is done (`--num-samples`, or
-    /// the length of `--sample-range`).
-    pub samples: u32,
+    /// The render's total: the samples a pixel the sums are to hold when it is done
+    /// (`--num-samples`, or the length of `--sample-range`).
+    pub total_samples: u32,
 }
 
 /// A hash of the bytes of the files the scene was read from ([`accumulate::hash_files`]): the
@@ -76,7 +77,7 @@ fn scene_files_hash(scene: &Scene) -> std::result::Result<u64, String> {
 }
 
 /// Validates `settings` and gives them the heap `kernel` asks for at `settings.num_samples`
-/// samples a pixel.
+/// samples a pixel (one run's: the largest pass of a render in passes).
 pub fn with_heap(mut settings: Settings, kernel: &dyn Kernel) -> Result<Settings> {
     settings.validate().map_err(|e| Error::usage(e.to_string()))?;
     let words = kernel.heap_words(&settings);
@@ -90,13 +91,13 @@ pub fn with_heap(mut settings: Settings, kernel: &dyn Kernel) -> Result<Settings
 
 /// The most samples a pixel that any pass of this run takes: the pass stopped part way in
 /// `saved`, if there is one, and then passes of `pass_samples`, but never more than the
-/// `num_samples` the render asks for in all (at least 1, so that the settings are valid even
+/// `total_samples` the render asks for in all (at least 1, so that the settings are valid even
 /// when nothing is left to render). The machine's memory, the kernel's heap above all, is sized
 /// for this, not for `--pass-samples`: a render of 1 sample a pixel needs the heap of 1 sample.
-pub(super) fn largest_pass(pass_samples: u32, num_samples: u32, saved: Option<&Accumulation>) -> u32 {
+pub(super) fn largest_pass(pass_samples: u32, total_samples: u32, saved: Option<&Accumulation>) -> u32 {
     let (finished, partial) =
         saved.map_or((0, 0), |s| (s.samples, if s.has_partial() { s.partial_samples } else { 0 }));
-    let next = pass_samples.min(num_samples.saturating_sub(finished + partial));
+    let next = pass_samples.min(total_samples.saturating_sub(finished + partial));
     partial.max(next).max(1)
 }
 
@@ -104,7 +105,7 @@ impl<'a> Plan<'a> {
     /// Checks the flags, reads the files, lays the scene out and prepares the outputs. Warnings
     /// about the scene go to stderr.
     pub fn new(args: &'a RenderArgs) -> Result<Plan<'a>> {
-        let Checked { entry, pass_samples, first_pass, samples, tonemap } = args.check()?;
+        let Checked { entry, pass_samples, first_pass, samples: total_samples, tonemap } = args.check()?;
         let machine_config = if args.timed() { Some(args.machine_config()?) } else { None };
         let files = Files::of(args);
         // The saved render comes first: how far it got decides how large the passes still to
@@ -114,11 +115,10 @@ impl<'a> Plan<'a> {
             false => None,
         };
         let kernel = entry.kernel(&args.path);
-        let mut settings = args.settings();
-        // Each pass writes its own count to word 17; the fingerprint of a saved render leaves
-        // out that word and the heap, so a continuation may lay out another pass size.
-        settings.num_samples = largest_pass(pass_samples, samples, saved.as_ref());
-        let settings = with_heap(settings, kernel.as_ref())?;
+        // Each pass sets its own count in word 17; the fingerprint of a saved render leaves out
+        // that word and the heap, so a continuation may lay out another pass size.
+        let heap_pass = largest_pass(pass_samples, total_samples, saved.as_ref());
+        let settings = with_heap(Settings { num_samples: heap_pass, ..args.settings() }, kernel.as_ref())?;
         let paths = args.scene_paths();
         let scene = crate::load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
         for w in scene.warnings.iter().chain(&entry.scene_warnings(&scene)) {
@@ -176,9 +176,9 @@ impl<'a> Plan<'a> {
                         first_pass as u64 * pass_samples as u64
                     )));
                 }
-                if saved.samples >= samples {
+                if saved.samples >= total_samples {
                     eprintln!(
-                        "{} already holds {} samples a pixel (of the {samples} asked for): writing the images again",
+                        "{} already holds {} samples a pixel (of the {total_samples} asked for): writing the images again",
                         files.state.display(),
                         saved.samples,
                     );
@@ -187,7 +187,7 @@ impl<'a> Plan<'a> {
             }
             None => fresh,
         };
-        Ok(Plan { args, entry, kernel, tonemap, scene, machine, timing, files, acc, samples })
+        Ok(Plan { args, entry, kernel, tonemap, scene, machine, timing, files, acc, total_samples })
     }
 }
 
