@@ -79,8 +79,7 @@ pub fn bench(args: &BenchArgs) -> Result<Vec<BenchResult>> {
     for e in &entries {
         args.path.check_for(e)?;
     }
-    let scene = crate::load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() })
-        .map_err(|e| Error::input(e.to_string()))?;
+    let scene = crate::load_scene(&ScenePaths { model: crate::default_model(), ..Default::default() })?;
     entries.iter().map(|e| bench_one(args, e, &scene)).collect()
 }
 
@@ -97,14 +96,13 @@ fn bench_one(args: &BenchArgs, entry: &kernels::Entry, scene: &trax_sim::scene::
     let options = RunOptions { seed: 0, threads: args.threads };
     // warm-up: caches, page faults and the thread pool, on a small image
     let small = Settings { width: args.size.min(64), height: args.size.min(64), ..settings };
-    let failed = |e: &dyn std::fmt::Display| Error::failed(e.to_string());
-    let machine = Machine::load(scene, &crate::render::with_heap(small, kernel.as_ref())?).map_err(|e| failed(&e))?;
-    run(&machine, kernel.as_ref(), &options, None).map_err(|e| failed(&e))?;
+    let machine = Machine::load(scene, &crate::render::with_heap(small, kernel.as_ref())?)?;
+    run(&machine, kernel.as_ref(), &options, None)?;
     let mut times = Vec::new();
     let mut stats = None;
     for _ in 0..args.runs {
-        let machine = Machine::load(scene, &settings).map_err(|e| failed(&e))?;
-        let r = run(&machine, kernel.as_ref(), &options, None).map_err(|e| failed(&e))?;
+        let machine = Machine::load(scene, &settings)?;
+        let r = run(&machine, kernel.as_ref(), &options, None)?;
         times.push(r.elapsed);
         if let Some(prev) = &stats
             && prev != &r.stats

@@ -12,6 +12,11 @@
 //! [`EXIT_STATUS_HELP`] is the same table as `trax --help` prints it.
 
 use std::fmt;
+use std::path::Path;
+
+use trax_sim::error::FileError;
+use trax_sim::layout::LayoutError;
+use trax_sim::runner::RunError;
 
 /// What kind of failure an [`Error`] is; the kind sets the exit status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -99,6 +104,50 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// A file trax-sim read and could not use (a scene file, a machine config: `file:line:
+/// message`): [`ErrorKind::Input`]. A file trax-sim failed to *write* is not the input's fault:
+/// give it [`Error::failed`].
+impl From<FileError> for Error {
+    fn from(e: FileError) -> Error {
+        Error::input(e.to_string())
+    }
+}
+
+/// A memory image that cannot be made: a setting out of range is [`ErrorKind::Usage`], a scene
+/// the machine cannot hold (empty, too deep) [`ErrorKind::Input`] (`render::layout_error` puts
+/// the model's name in front, where it is known), an image too large [`ErrorKind::Failed`].
+impl From<LayoutError> for Error {
+    fn from(e: LayoutError) -> Error {
+        let kind = match e {
+            LayoutError::Setting { .. } => ErrorKind::Usage,
+            LayoutError::EmptyScene | LayoutError::TooDeep { .. } => ErrorKind::Input,
+            LayoutError::TooLarge { .. } | LayoutError::OutOfMemory { .. } => ErrorKind::Failed,
+        };
+        Error::new(kind, e.to_string())
+    }
+}
+
+/// A run that stopped with a fault, or could not start: [`ErrorKind::Failed`]. (A render in
+/// passes tells a cancelled run and a kernel's panic apart first.)
+impl From<RunError> for Error {
+    fn from(e: RunError) -> Error {
+        Error::failed(e.to_string())
+    }
+}
+
+impl Error {
+    /// `cannot write PATH: E`, an output that could not be written ([`ErrorKind::Failed`]).
+    pub fn cannot_write(path: &Path, e: impl fmt::Display) -> Self {
+        Error::failed(format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// `cannot create DIR: E`, an output's directory that could not be made
+    /// ([`ErrorKind::Failed`]).
+    pub fn cannot_create(dir: &Path, e: impl fmt::Display) -> Self {
+        Error::failed(format!("cannot create {}: {e}", dir.display()))
+    }
+}
+
 /// The message alone, for callers that report errors as text (the examples).
 impl From<Error> for String {
     fn from(e: Error) -> String {
@@ -108,3 +157,26 @@ impl From<Error> for String {
 
 /// The front end's result.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_layout_error_is_the_settings_the_scene_or_the_size() {
+        let setting = LayoutError::Setting { name: "width", value: "0".into(), allowed: "1 to 32768".into() };
+        let e = Error::from(setting.clone());
+        assert_eq!((e.kind, e.message), (ErrorKind::Usage, setting.to_string()));
+        assert_eq!(Error::from(LayoutError::EmptyScene).kind, ErrorKind::Input);
+        assert_eq!(Error::from(LayoutError::TooDeep { depth: 99 }).kind, ErrorKind::Input);
+        assert_eq!(Error::from(LayoutError::TooLarge { words: 1 << 40 }).kind, ErrorKind::Failed);
+    }
+
+    #[test]
+    fn a_file_error_is_the_input_s_and_an_unwritable_output_says_so() {
+        let e = Error::from(FileError { path: "a.obj".into(), line: Some(3), message: "bad".into() });
+        assert_eq!((e.kind, e.message.as_str()), (ErrorKind::Input, "a.obj:3: bad"));
+        let e = Error::cannot_write(Path::new("out/x.png"), "disk full");
+        assert_eq!((e.kind, e.message.as_str()), (ErrorKind::Failed, "cannot write out/x.png: disk full"));
+    }
+}

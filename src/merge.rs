@@ -176,24 +176,24 @@ pub fn run(args: &MergeArgs) -> Result<Merged> {
         acc,
     };
     if let Some(dir) = prefix.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::failed(format!("cannot create {}: {e}", dir.display())))?;
+        std::fs::create_dir_all(dir).map_err(|e| Error::cannot_create(dir, e))?;
     }
-    let cannot = |path: &Path, e: std::io::Error| Error::failed(format!("cannot write {}: {e}", path.display()));
     let acc = &written.acc;
     let (w, h) = (acc.width, acc.height);
     let image = acc.mean();
     let tonemap = args.tone.resolve(kind, &image);
-    acc.save(&written.accum).map_err(|e| cannot(&written.accum, e))?;
-    output::write_exr_pixels(w, h, &image, &written.exr).map_err(|e| cannot(&written.exr, e))?;
+    acc.save(&written.accum).map_err(|e| Error::cannot_write(&written.accum, e))?;
+    output::write_exr_pixels(w, h, &image, &written.exr).map_err(|e| Error::cannot_write(&written.exr, e))?;
     let se_exr = match acc.standard_error() {
         Some(se) => {
             let path = with_extension(prefix, "se.exr");
-            output::write_exr_pixels(w, h, &se, &path).map_err(|e| cannot(&path, e))?;
+            output::write_exr_pixels(w, h, &se, &path).map_err(|e| Error::cannot_write(&path, e))?;
             Some(path)
         }
         None => None,
     };
-    output::write_png_pixels(w, h, &tonemap.apply_image(&image), &written.png).map_err(|e| cannot(&written.png, e))?;
+    output::write_png_pixels(w, h, &tonemap.apply_image(&image), &written.png)
+        .map_err(|e| Error::cannot_write(&written.png, e))?;
     Ok(Merged { se_exr, tonemap: describe(&tonemap), ..written })
 }
 

@@ -89,8 +89,7 @@ pub fn tonemap_exr(args: &ToneMapArgs) -> Result<ToneMap> {
     let (w, h, pixels) = output::read_exr(&args.input).map_err(Error::input)?;
     let op = args.tone.resolve(kind, &pixels);
     let write = |op: &ToneMap, path: &PathBuf| {
-        output::write_png_pixels(w, h, &op.apply_image(&pixels), path)
-            .map_err(|e| Error::failed(format!("cannot write {}: {e}", path.display())))
+        output::write_png_pixels(w, h, &op.apply_image(&pixels), path).map_err(|e| Error::cannot_write(path, e))
     };
     if let Some(before) = &args.before {
         write(&ToneMap::Clamp, before)?;

@@ -238,7 +238,7 @@ impl RenderArgs {
     /// The simulated machine of a timed render: `--config-file`, or the built-in default.
     pub fn machine_config(&self) -> Result<MachineConfig> {
         match &self.config_file {
-            Some(path) => MachineConfig::from_file(path).map_err(|e| Error::input(e.to_string())),
+            Some(path) => Ok(MachineConfig::from_file(path)?),
             None => Ok(MachineConfig::default()),
         }
     }
@@ -303,7 +303,7 @@ impl RenderArgs {
                 given.join(" ")
             )));
         }
-        self.settings().validate().map_err(|e| Error::usage(e.to_string()))?;
+        self.settings().validate()?;
         if self.timed() {
             // A timed render is one run of all its samples: split into passes, or continued
             // later, its caches would see another access pattern, and its cycles would cover

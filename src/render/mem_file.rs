@@ -20,12 +20,13 @@ use crate::error::{Error, Result};
 pub fn write_mem_file(args: &RenderArgs) -> Result<String> {
     args.check()?;
     let paths = args.scene_paths();
-    let scene = crate::load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
+    let scene = crate::load_scene(&paths)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
     let machine = Machine::load(&scene, &args.settings()).map_err(|e| layout_error(e, &paths.model))?;
     let path = args.mem_file.clone().unwrap_or_else(|| PathBuf::from(memfile::DEFAULT_FILE));
+    // a file this writes: the output's failure, not the input's
     memfile::write(&machine, &path).map_err(|e| Error::failed(e.to_string()))?;
     Ok(format!(
         "Wrote {}: the memory image of {} at {}x{}, {} words (mem[0 .. END), little-endian); nothing rendered\n",

@@ -61,7 +61,7 @@ pub(super) fn prepare_directory(file: &Path) -> Result<()> {
             existing.display()
         )));
     }
-    std::fs::create_dir_all(dir).map_err(|e| Error::failed(format!("cannot create {}: {e}", dir.display())))
+    std::fs::create_dir_all(dir).map_err(|e| Error::cannot_create(dir, e))
 }
 
 /// Writes the image so far: the EXR holds the mean of each pixel's samples (for one pass, the
@@ -77,9 +77,9 @@ pub(super) fn write_images(
     let tonemap = args.tone.resolve(kind, &image);
     let display = tonemap.apply_image(&image);
     output::write_png_pixels(args.width, args.height, &display, &files.png)
-        .map_err(|e| Error::failed(format!("cannot write {}: {e}", files.png.display())))?;
+        .map_err(|e| Error::cannot_write(&files.png, e))?;
     output::write_exr_pixels(args.width, args.height, &image, &files.exr)
-        .map_err(|e| Error::failed(format!("cannot write {}: {e}", files.exr.display())))?;
+        .map_err(|e| Error::cannot_write(&files.exr, e))?;
     Ok((image, tonemap))
 }
 
@@ -224,5 +224,5 @@ pub(super) fn write_json(path: &Path, args: &RenderArgs, requested: u32, r: &Ren
         out.write_all(text.as_bytes())?;
         out.write_all(b"\n")
     })
-    .map_err(|e| Error::failed(format!("cannot write {}: {e}", path.display())))
+    .map_err(|e| Error::cannot_write(path, e))
 }

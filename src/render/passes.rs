@@ -40,9 +40,7 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     let machine = &mut plan.machine;
     let mut model = plan.timing.as_mut().map(|(_, model)| model);
     let state = &plan.files.state;
-    let save = |acc: &accumulate::Accumulation| {
-        acc.save(state).map_err(|e| Error::failed(format!("cannot write {}: {e}", state.display())))
-    };
+    let save = |acc: &accumulate::Accumulation| acc.save(state).map_err(|e| Error::cannot_write(state, e));
 
     let per_pass = acc.pass_samples;
     let target = plan.total_samples;
@@ -100,7 +98,7 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
             }
             Err(e) => {
                 bar.finish_and_clear();
-                return Err(Error::failed(e.to_string()));
+                return Err(e.into());
             }
         };
         stats.merge(&partial.result.stats);

@@ -79,7 +79,7 @@ fn scene_files_hash(scene: &Scene) -> std::result::Result<u64, String> {
 /// Validates `settings` and gives them the heap `kernel` asks for at `settings.num_samples`
 /// samples a pixel (one run's: the largest pass of a render in passes).
 pub fn with_heap(mut settings: Settings, kernel: &dyn Kernel) -> Result<Settings> {
-    settings.validate().map_err(|e| Error::usage(e.to_string()))?;
+    settings.validate()?;
     let words = kernel.heap_words(&settings);
     settings.heap_words = u32::try_from(words).ok().filter(|&w| w < i32::MAX as u32).ok_or_else(|| {
         Error::failed(format!(
@@ -120,7 +120,7 @@ impl<'a> Plan<'a> {
         let heap_pass = largest_pass(pass_samples, total_samples, saved.as_ref());
         let settings = with_heap(Settings { num_samples: heap_pass, ..args.settings() }, kernel.as_ref())?;
         let paths = args.scene_paths();
-        let scene = crate::load_scene(&paths).map_err(|e| Error::input(e.to_string()))?;
+        let scene = crate::load_scene(&paths)?;
         for w in scene.warnings.iter().chain(&entry.scene_warnings(&scene)) {
             eprintln!("warning: {w}");
         }
@@ -196,8 +196,7 @@ impl<'a> Plan<'a> {
 pub(super) fn layout_error(e: LayoutError, model: &Path) -> Error {
     match e {
         LayoutError::EmptyScene | LayoutError::TooDeep { .. } => Error::input(format!("{}: {e}", model.display())),
-        LayoutError::Setting { .. } => Error::usage(e.to_string()),
-        _ => Error::failed(e.to_string()),
+        _ => e.into(),
     }
 }
 
