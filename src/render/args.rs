@@ -238,7 +238,7 @@ impl RenderArgs {
     /// The simulated machine of a timed render: `--config-file`, or the built-in default.
     pub fn machine_config(&self) -> Result<MachineConfig> {
         match &self.config_file {
-            Some(path) => MachineConfig::from_file(path).map_err(|e| Error::input(e.to_string())),
+            Some(path) => Ok(MachineConfig::from_file(path)?),
             None => Ok(MachineConfig::default()),
         }
     }
@@ -249,8 +249,10 @@ impl RenderArgs {
         <[f32; 3]>::try_from(self.background.as_slice()).unwrap_or([1.0; 3])
     }
 
-    /// The settings the flags ask for; the machine is laid out with a pass's samples instead of
-    /// `num_samples`, and with the kernel's heap (see [`with_heap`](super::with_heap)).
+    /// The settings the flags ask for, as simtrax lays them out: all of `--num-samples` in one
+    /// run (header word 17) and no heap, what `--write-mem-file` writes. A render lays the
+    /// machine out for its largest pass instead, with the kernel's heap at that many samples
+    /// (see [`with_heap`](super::with_heap)).
     pub fn settings(&self) -> Settings {
         Settings {
             width: self.width,
@@ -301,7 +303,7 @@ impl RenderArgs {
                 given.join(" ")
             )));
         }
-        self.settings().validate().map_err(|e| Error::usage(e.to_string()))?;
+        self.settings().validate()?;
         if self.timed() {
             // A timed render is one run of all its samples: split into passes, or continued
             // later, its caches would see another access pattern, and its cycles would cover

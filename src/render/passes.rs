@@ -9,7 +9,6 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use trax_sim::context::KernelFault;
-use trax_sim::layout::header;
 use trax_sim::panics::Caught;
 use trax_sim::prelude::*;
 use trax_sim::runner::{self, PartialRun, Progress, RunError, run_blocks, run_timed};
@@ -31,22 +30,20 @@ pub(super) struct Ran {
     pub passes_run: u32,
 }
 
-/// Runs the passes `plan.acc` still lacks, up to `plan.samples` (`--num-samples`, or the
+/// Runs the passes `plan.acc` still lacks, up to `plan.total_samples` (`--num-samples`, or the
 /// length of `--sample-range`; or `--max-passes`, or `cancel`), adding each to `plan.acc` and
 /// saving it when the render has more than one pass or renders a range.
 pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
     let args = plan.args;
     let acc = &mut plan.acc;
     let kernel = plan.kernel.as_ref();
-    let machine = &plan.machine;
+    let machine = &mut plan.machine;
     let mut model = plan.timing.as_mut().map(|(_, model)| model);
     let state = &plan.files.state;
-    let save = |acc: &accumulate::Accumulation| {
-        acc.save(state).map_err(|e| Error::failed(format!("cannot write {}: {e}", state.display())))
-    };
+    let save = |acc: &accumulate::Accumulation| acc.save(state).map_err(|e| Error::cannot_write(state, e));
 
     let per_pass = acc.pass_samples;
-    let target = plan.samples;
+    let target = plan.total_samples;
     let remaining_passes = target.saturating_sub(acc.samples).div_ceil(per_pass);
     let kernel_passes = kernel.passes().max(1) as u64;
     let pixels = args.width as u64 * args.height as u64;
@@ -69,7 +66,8 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
         // a pass stopped part way is finished first, with its own sample count
         let samples = if acc.has_partial() { acc.partial_samples } else { per_pass.min(target - acc.samples) };
         let selected: Option<Vec<bool>> = acc.has_partial().then(|| acc.partial_blocks.iter().map(|d| !d).collect());
-        machine.memory().write_i32s(header::NUM_SAMPLES as usize, &[samples as i32]);
+        machine.set_pass_samples(samples);
+        let machine = &*machine;
         let callback = progress_callback(&bar, args.quiet, passes_run as u64 * kernel_passes * pixels, total, started);
         // pass k of the whole sequence, whichever range renders it
         let seed = accumulate::pass_seed(args.seed, acc.first_pass + acc.passes);
@@ -100,7 +98,7 @@ pub(super) fn run(plan: &mut Plan, cancel: &AtomicBool) -> Result<Ran> {
             }
             Err(e) => {
                 bar.finish_and_clear();
-                return Err(Error::failed(e.to_string()));
+                return Err(e.into());
             }
         };
         stats.merge(&partial.result.stats);
