@@ -103,7 +103,7 @@ fn three_ranges_merged_in_any_order_are_one_render_bit_for_bit() {
         let out = merge(&dir, &files, &format!("merged-{tag}"), &["--num-samples", "12"]);
         assert!(out.status.success(), "merge {order:?}: {}", text(&out.stderr));
         assert!(text(&out.stdout).contains("samples 0..12 of every pixel (6 passes of 2)"), "{}", text(&out.stdout));
-        let merged = dir.join(&format!("merged-{tag}"));
+        let merged = dir.join(format!("merged-{tag}"));
         assert!(sums(&with_ext(&merged, "accum")) == sums(&with_ext(&whole, "accum")), "order {order:?}: sums differ");
         assert!(read(&with_ext(&merged, "accum")) == read(&with_ext(&whole, "accum")), "order {order:?}: accum");
         for ext in ["exr", "png"] {
@@ -152,7 +152,7 @@ fn the_slurm_script_run_task_by_task_gives_the_single_render() {
     run(&[("TRAX_STAGE", "merge"), ("SLURM_ARRAY_TASK_COUNT", "3")], &[]);
     let single = render(&dir, "single", &["--sample-range", "0..12"]);
     for ext in ["accum", "exr"] {
-        assert!(read(&dir.join(&format!("ref.{ext}"))) == read(&with_ext(&single, ext)), "the merged {ext} differs");
+        assert!(read(&dir.join(format!("ref.{ext}"))) == read(&with_ext(&single, ext)), "the merged {ext} differs");
     }
     assert!(dir.join("ref.part-2.accum").exists());
 }
@@ -170,7 +170,7 @@ fn a_stopped_range_resumes_to_the_same_bytes() {
     assert_error(&merge(&dir, &[&parts, &next], "m", &[]), 1, &["samples 6..10 are in none of the files"]);
     render(&dir, "parts", &["--sample-range", "4..10", "--resume"]);
     for ext in ["accum", "exr"] {
-        assert!(read(&dir.join(&format!("parts.{ext}"))) == read(&with_ext(&whole, ext)), "resumed {ext} differs");
+        assert!(read(&dir.join(format!("parts.{ext}"))) == read(&with_ext(&whole, ext)), "resumed {ext} differs");
     }
     // a saved range continues only from its own start
     let out = render_output(&dir, "parts", &["--sample-range", "6..12", "--resume"]);
@@ -286,7 +286,7 @@ fn damaged_files_are_errors_naming_the_file_and_the_place() {
         ("out-of-range", with_checksum(out_of_range), vec!["pixel (i=15, j=15) channel B".into(), format!("byte {o}")]),
     ];
     for (name, bytes, needles) in cases {
-        let path = dir.join(&format!("{name}.accum"));
+        let path = dir.join(format!("{name}.accum"));
         fs::write(&path, bytes).unwrap();
         let mut needles: Vec<&str> = needles.iter().map(String::as_str).collect();
         let file = format!("{name}.accum");
