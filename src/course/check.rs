@@ -4,7 +4,9 @@
 //! function still `todo!()`), blocked by an earlier step (a function of it still `todo!()`, or
 //! it does not compile), failing (the lowest-level failing test and what it said, then the
 //! others), timed out, or not compiling (the compiler's first errors). Each row names the slides
-//! and the function of the lesson to reread, and the z-map of an image check that failed.
+//! and the function of the lesson to reread (and where the slides are: the chapters of the
+//! lecture's book, `slides/src/`, the manifest's `lecture`), and the z-map of an image check
+//! that failed.
 //!
 //! The tests are run with `cargo test -p STEP --locked --no-fail-fast`, built first with
 //! `--no-run` (no time limit: the first build of a workspace takes minutes), then run with the
@@ -744,11 +746,17 @@ fn last_lines(text: &str, n: usize) -> String {
     lines[lines.len().saturating_sub(n)..].join("\n")
 }
 
-/// What to reread for `step`: its slides, and the doc of `function` (the one the first failure
+/// What to reread for `step`: its slides and the book's chapters that teach them (the manifest's
+/// `lecture`), and the doc of `function` (the one the first failure
 /// checks, or the one still to write) if the step's lesson has it, else the lesson.
 fn reread(workspace: &Path, step: &Step, function: Option<&str>) -> String {
     let lesson = step.dir().join("src/lib.rs");
-    let slides = step.slides.as_ref().map_or_else(String::new, |s| format!("slides {s}, and "));
+    let slides = match (&step.slides, step.lecture_chapters()) {
+        (Some(s), Some(book)) => format!("slides {s} (the lecture: {book}), and "),
+        (Some(s), None) => format!("slides {s}, and "),
+        (None, Some(book)) => format!("the lecture ({book}), and "),
+        (None, None) => String::new(),
+    };
     let functions = lesson_functions(workspace, step);
     match function.filter(|f| functions.iter().any(|g| g == f)) {
         Some(f) => format!("{slides}the doc of `{f}` in {}", lesson.display()),
@@ -842,6 +850,19 @@ pub fn step_of_path(steps_dir: &Path, path: &Path) -> Option<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_reread_names_the_chapters_of_the_lecture() {
+        let manifest = "[[step]]\nnumber = 1\ndir = \"steps/01-a\"\npackage = \"p1\"\nslides = \"24-27\"\nlecture = [\"slides/src/hemisphere-sampling\", \"slides/src/cosine-weighting\"]\nkernels = [\"a\"]\nfunctions = []\ntests = []\n\n\
+            [[step]]\nnumber = 2\ndir = \"steps/02-b\"\npackage = \"p2\"\nlecture = [\"slides/src/kajiya\"]\nkernels = [\"b\"]\nfunctions = []\ntests = []\n";
+        let steps = Course::parse(manifest).unwrap().steps;
+        let nowhere = Path::new("/nonexistent");
+        assert_eq!(
+            reread(nowhere, &steps[0], None),
+            "slides 24-27 (the lecture: slides/src/hemisphere-sampling/ and slides/src/cosine-weighting/), and the lesson at the top of steps/01-a/src/lib.rs (its section \"Your part\")"
+        );
+        assert!(reread(nowhere, &steps[1], None).starts_with("the lecture (slides/src/kajiya/), and the lesson"));
+    }
 
     const LOG: &str = "   Compiling step04 v0.1.0
     Finished `test` profile [optimized] target(s) in 1.2s

@@ -2,7 +2,8 @@
 //! defined once. `trax check`, `trax release` and `trax grade` take their steps from it, and
 //! [`Course::load`] refuses a manifest that disagrees with the workspace: a step directory it
 //! does not list, a package name, test file, extra-credit function or slide range that is not
-//! what the step's files say. The kernel registry, the reference images and the catalogue are
+//! what the step's files say, a chapter of the lecture (`lecture`) that is not in `slides/src/`
+//! or whose index pages leave one of the step's slides unnamed. The kernel registry, the reference images and the catalogue are
 //! held to it by their tests.
 
 use std::collections::BTreeSet;
@@ -35,6 +36,12 @@ pub struct Step {
     /// names them.
     #[serde(default)]
     pub slides: Option<String>,
+    /// The chapters of the lecture's book that teach those slides, each a directory of
+    /// `slides/src/` with its `index.md` (`slides/src/hemisphere-sampling`), in lecture order.
+    /// Each chapter's index names its slides (`*Slides 24-26 · ...*`), and together they name
+    /// every slide of [`Step::slides`].
+    #[serde(default)]
+    pub lecture: Vec<PathBuf>,
     /// The names `trax render --step` accepts for the step: its own kernel first.
     pub kernels: Vec<String>,
     /// The functions the student writes (`pixel_offset`, `Onb::from_normal`): those whose
@@ -73,6 +80,18 @@ impl Step {
     /// Whether `function` (`weight` or `Filter::weight`) is one of the step's extra credit.
     pub fn is_extra_credit(&self, function: &str) -> bool {
         self.extra_credit.iter().any(|e| last_segment(e) == last_segment(function))
+    }
+
+    /// Where the lecture of the step is, for a reader: "slides/src/hemisphere-sampling/ and
+    /// slides/src/cosine-weighting/"; `None` without a `lecture`.
+    pub fn lecture_chapters(&self) -> Option<String> {
+        let dirs: Vec<String> =
+            self.lecture.iter().map(|d| format!("{}/", d.to_string_lossy().trim_end_matches('/'))).collect();
+        match dirs.split_last() {
+            None => None,
+            Some((last, [])) => Some(last.clone()),
+            Some((last, rest)) => Some(format!("{} and {last}", rest.join(", "))),
+        }
     }
 
     /// Whether `function` (`from_normal` or `Onb::from_normal`) is one the student writes.
@@ -207,6 +226,7 @@ impl Course {
                     show(&said)
                 ));
             }
+            errors.extend(lecture_errors(workspace, step));
             // the test files: exactly those of tests/
             let mut files = BTreeSet::new();
             if let Ok(entries) = std::fs::read_dir(dir.join("tests")) {
@@ -266,6 +286,66 @@ fn rust_sources(dir: &Path) -> Vec<String> {
             && let Ok(text) = std::fs::read_to_string(&p)
         {
             out.push(text);
+        }
+    }
+    out
+}
+
+/// What is wrong with a step's `lecture`: a chapter that is not a directory of `slides/src/`
+/// with an `index.md`, or a slide of the step's that no chapter's index names.
+fn lecture_errors(workspace: &Path, step: &Step) -> Vec<String> {
+    let n = step.number;
+    let mut errors = Vec::new();
+    let mut named = BTreeSet::new();
+    for chapter in &step.lecture {
+        let index = workspace.join(chapter).join("index.md");
+        let Ok(text) = std::fs::read_to_string(&index) else {
+            errors.push(format!(
+                "step {n}: lecture: {} is no chapter of the book (no {}/index.md)",
+                chapter.display(),
+                chapter.display()
+            ));
+            continue;
+        };
+        if !chapter.starts_with("slides/src") {
+            errors.push(format!("step {n}: lecture: {} is not under slides/src/", chapter.display()));
+        }
+        named.extend(text.lines().find_map(chapter_slides).map(|s| slide_numbers(&s)).unwrap_or_default());
+    }
+    if step.lecture.is_empty() || !errors.is_empty() {
+        return errors;
+    }
+    if let Some(slides) = &step.slides {
+        let missing: Vec<String> = slide_numbers(slides).difference(&named).map(|k| k.to_string()).collect();
+        if !missing.is_empty() {
+            errors.push(format!(
+                "step {n}: slides {slides}, but no index.md of its lecture names slide {} (each chapter's index says `*Slides N-M · ...*`)",
+                missing.join(", ")
+            ));
+        }
+    }
+    errors
+}
+
+/// "24-26" from a chapter index's line `*Slides 24-26 · step 04, ...*` (or `*Slide 27 · ...*`).
+pub fn chapter_slides(line: &str) -> Option<String> {
+    let rest = line.trim().strip_prefix('*')?;
+    let rest = rest.strip_prefix("Slides ").or_else(|| rest.strip_prefix("Slide "))?;
+    let numbers = rest.split(['·', '*']).next()?.trim();
+    (!numbers.is_empty()).then(|| numbers.to_string())
+}
+
+/// The slide numbers of "16-17 and 32-38" (ranges and single numbers, between "and" and commas).
+pub fn slide_numbers(slides: &str) -> BTreeSet<u32> {
+    let mut out = BTreeSet::new();
+    for part in slides.split([',', ' ']).filter(|p| !p.is_empty() && *p != "and") {
+        match part.split_once('-') {
+            Some((a, b)) => {
+                if let (Ok(a), Ok(b)) = (a.trim().parse::<u32>(), b.trim().parse::<u32>()) {
+                    out.extend(a..=b);
+                }
+            }
+            None => out.extend(part.parse::<u32>().ok()),
         }
     }
     out
@@ -347,6 +427,51 @@ mod tests {
         ] {
             assert!(e.contains(expected), "{expected}\nnot in\n{e}");
         }
+    }
+
+    #[test]
+    fn each_lecture_chapter_is_in_the_book_and_together_they_name_the_steps_slides() {
+        let dir = std::env::temp_dir().join(format!("trax-manifest-lecture-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        for (path, text) in [
+            ("steps/01-x/Cargo.toml", "[package]\nname = \"p1\"\n"),
+            ("steps/01-x/src/lib.rs", "//! Step 01: x (slides 3-8 and 10).\npub fn f() {}\n"),
+            ("slides/src/a/index.md", "# A\n\n*Slides 2-6 · step 01*\n"),
+            ("slides/src/b/index.md", "# B\n\n*Slide 8 · step 01*\n"),
+        ] {
+            std::fs::create_dir_all(dir.join(path).parent().unwrap()).unwrap();
+            std::fs::write(dir.join(path), text).unwrap();
+        }
+        let manifest = |lecture: &str| {
+            format!(
+                "[[step]]\nnumber = 1\ndir = \"steps/01-x\"\npackage = \"p1\"\nslides = \"3-8 and 10\"\nlecture = {lecture}\nkernels = [\"k\"]\nfunctions = [\"f\"]\ntests = []\n"
+            )
+        };
+        std::fs::write(dir.join(FILE), manifest("[\"slides/src/a\", \"slides/src/b\", \"slides/src/c\"]")).unwrap();
+        let e = Course::load(&dir).unwrap_err().to_string();
+        assert!(
+            e.contains("step 1: lecture: slides/src/c is no chapter of the book (no slides/src/c/index.md)"),
+            "{e}"
+        );
+        std::fs::write(dir.join(FILE), manifest("[\"slides/src/a\", \"slides/src/b\"]")).unwrap();
+        let e = Course::load(&dir).unwrap_err().to_string();
+        assert!(e.contains("step 1: slides 3-8 and 10, but no index.md of its lecture names slide 7, 10"), "{e}");
+        std::fs::write(dir.join("slides/src/b/index.md"), "# B\n\n*Slides 7-8 and 10 · step 01*\n").unwrap();
+        let course = Course::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(course.steps[0].lecture_chapters().as_deref(), Some("slides/src/a/ and slides/src/b/"));
+    }
+
+    #[test]
+    fn slide_numbers_read_ranges_and_lists() {
+        assert_eq!(slide_numbers("16-17 and 32-34").into_iter().collect::<Vec<_>>(), [16, 17, 32, 33, 34]);
+        assert_eq!(slide_numbers("39 and 42").into_iter().collect::<Vec<_>>(), [39, 42]);
+        assert_eq!(
+            chapter_slides("*Slides 16-17 and 35-38 · step 05, `steps/05-kajiya-path-tracing`*").as_deref(),
+            Some("16-17 and 35-38")
+        );
+        assert_eq!(chapter_slides("*Slide 27 · step 04*").as_deref(), Some("27"));
+        assert_eq!(chapter_slides("Slides 1-2"), None);
     }
 
     #[test]
