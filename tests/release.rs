@@ -185,7 +185,7 @@ fn workspace(step01: &str) -> TempDir {
         .write("slides/src/SUMMARY.md", "# Summary\n\n- [Pixels](pixels.md)\n")
         .write(
             "slides/src/pixels.md",
-            "# Pixels\n\n```rust\n{{#include ../../steps/01-one/src/lib.rs:twice}}\n```\n\n![](figures/cornell.png)\n",
+            "# Pixels\n\n```rust\n{{#include ../../steps/01-one/src/lib.rs}}\n```\n\n![](figures/cornell.png)\n",
         )
         .write("slides/figures.toml", "[[figure]]\nname = \"cornell\"\ncaption = \"The Cornell box\"\n")
         .write("slides/src/figures/cornell.png", "\u{89}PNG")
@@ -551,7 +551,7 @@ fn the_student_readme_lists_what_each_step_asks_with_the_released_lines() {
     let readme = released(&plan, "README.md");
     assert!(!readme.contains("instructor"), "{readme}");
     assert!(
-        readme.contains("| 01 | `steps/01-one` | the one step (slide 1) | `cargo test -p step01-one` |"),
+        readme.contains("| 01 | `steps/01-one` | the one step (slide 1) |  | `cargo test -p step01-one` |"),
         "{readme}"
     );
     let lib = released(&plan, LIB);
@@ -636,7 +636,7 @@ fn the_instructors_files_stay_out() {
         "catalogue/",
         "tests/",
         ".ci/",
-        "slides/",
+        "slides/figures.toml",
         "target/",
         ".git/",
         "steps/01-one/grading/",
@@ -654,6 +654,10 @@ fn the_instructors_files_stay_out() {
         "trax-sim/src/lib.rs",
         "trax-sim/src/snapshots/report.snap",
         "steps/01-one/tests/public.rs",
+        "slides/book.toml",
+        "slides/src/SUMMARY.md",
+        "slides/src/pixels.md",
+        "slides/src/figures/cornell.png",
     ] {
         assert!(paths.iter().any(|p| p == kept), "{kept} is not in the release: {paths:?}");
     }
@@ -669,7 +673,8 @@ fn the_instructors_files_stay_out() {
     assert!(lock.contains("name = \"shared\"") && lock.contains("name = \"step01-one\""), "{lock}");
     assert_eq!(plan.dropped_members, ["catalogue"]);
     let summary = release::summary(&plan, Path::new("out"));
-    assert!(summary.contains("left out: .ci/, README.md (the student README replaces it), catalogue/ (and its workspace membership), slides/, target/, tests/"), "{summary}");
+    assert!(summary.contains("left out: .ci/, README.md (the student README replaces it), catalogue/ (and its workspace membership), target/, tests/, "), "{summary}");
+    assert!(summary.contains("slides/figures.toml"), "{summary}");
     assert!(summary.contains("steps/01-one/grading/"), "{summary}");
 }
 
@@ -766,10 +771,11 @@ fn every_shared_line_is_in_a_solution_and_in_the_given_code() {
         .filter_map(|f| std::str::from_utf8(&f.contents).ok())
         .flat_map(|t| t.lines().map(release::normalise_line).collect::<Vec<_>>())
         .collect();
+    let unheld: Vec<&str> = release::SHARED_LINES.iter().copied().filter(|l| !released.contains(*l)).collect();
     for line in release::SHARED_LINES {
         assert!(solution_lines.contains(*line), "SHARED_LINES lists `{line}`, which no solution holds");
-        assert!(released.contains(*line), "SHARED_LINES lists `{line}`, which the release does not hold");
     }
+    assert!(unheld.is_empty(), "SHARED_LINES lists lines the release does not hold: {unheld:#?}");
 }
 
 #[test]
@@ -795,7 +801,8 @@ fn trivial_lines_are_those_with_at_most_one_word_besides_keywords() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// mdBook's anchors: the slides' `// ANCHOR: name` lines leave the release.
+// mdBook's anchors: the slides' `// ANCHOR: name` lines stay in the release, so that the
+// released book includes the student's code.
 
 /// A step whose sources carry the slides' anchors everywhere they may be: around a whole
 /// function, inside a solution block (right after `BEGIN`, around its code), between `END` and
@@ -832,43 +839,41 @@ pub fn square(x: u32) -> u32 {
 }
 ";
 
-/// What the student gets of [`ANCHORED`]: the blocks replaced, and not one anchor line.
+/// What the student gets of [`ANCHORED`]: the blocks replaced, every anchor line kept, those
+/// inside a block around its `todo!` (the openings before it, the closings after it).
 const ANCHORED_RELEASED: &str = "\
 //! Step 01: anchored (slide 1).
 
+// ANCHOR: whole_twice
 /// Twice `x`.
 pub fn twice(x: u32) -> u32 {
+    // ANCHOR: twice_body
+    // ANCHOR: inside
     let _ = &x; // unused until you write the body
     todo!(\"step 01: write the body of `twice`\")
+    // ANCHOR_END: inside
+    // ANCHOR_END: twice_body
 }
+// ANCHOR_END: whole_twice
 
 /// Given: three times `x`.
 pub fn thrice(x: u32) -> u32 {
+      // ANCHOR: given
     x.wrapping_mul(3)
+\t// ANCHOR_END:given
 }
 
 pub fn square(x: u32) -> u32 {
+    // ANCHOR: square
     let _ = &x; // unused until you write the body
     todo!(\"step 01: square it\")
+    //ANCHOR_END: square
 }
 ";
 
-/// The lines of a release's text files that look like anchors: a comment that starts with
-/// `ANCHOR`, or, in a step, any line that says `ANCHOR` (the steps' sources speak of anchors
-/// only for the slides; the course's tooling, `src/course/release.rs`, may).
-fn anchor_lines(plan: &Plan) -> Vec<String> {
-    let mut found = Vec::new();
-    for (path, file) in &plan.files {
-        let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
-        for (n, line) in text.lines().enumerate() {
-            let comment = line.trim_start().strip_prefix("//").map(|c| c.trim_start_matches(['/', '!', ' ', '\t']));
-            if comment.is_some_and(|c| c.starts_with("ANCHOR")) || path.starts_with("steps") && line.contains("ANCHOR")
-            {
-                found.push(format!("{}:{}: {line}", path.display(), n + 1));
-            }
-        }
-    }
-    found
+/// The lines of a file that mdBook reads as anchors, in order, trimmed.
+fn anchor_lines(text: &str) -> Vec<&str> {
+    text.lines().filter(|l| release::is_anchor_line(l)).map(str::trim).collect()
 }
 
 /// The line (1-based) of `text` that holds `needle`, the first.
@@ -876,42 +881,59 @@ fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).unwrap_or_else(|| panic!("no `{needle}` in\n{text}")) + 1
 }
 
+/// What mdBook shows of `{{#include FILE:name}}`: the lines between the anchor's lines, without
+/// any anchor line.
+fn included(text: &str, name: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let named = |l: &str, key: &str| {
+        let rest = l.trim().trim_start_matches('/').trim_start();
+        rest.strip_prefix(key).is_some_and(|n| n.trim() == name)
+    };
+    let start = lines.iter().position(|l| named(l, "ANCHOR:")).unwrap_or_else(|| panic!("no anchor {name}"));
+    let end = start + lines[start..].iter().position(|l| named(l, "ANCHOR_END:")).expect("its end");
+    lines[start + 1..end].iter().filter(|l| !release::is_anchor_line(l)).map(|l| format!("{l}\n")).collect()
+}
+
 #[test]
-fn anchor_lines_are_removed_and_the_markers_read_as_without_them() {
+fn anchor_lines_are_kept_and_those_inside_a_solution_hold_its_todo() {
     let ws = workspace(ANCHORED);
-    ws.write(
-        "steps/01-one/tests/public.rs",
-        "// ANCHOR: public\n#[test]\nfn public() {\n    assert_eq!(2 + 2, 4);\n}\n// ANCHOR_END: public\n",
-    );
+    let public = "// ANCHOR: public\n#[test]\nfn public() {\n    assert_eq!(2 + 2, 4);\n}\n// ANCHOR_END: public\n";
+    ws.write("steps/01-one/tests/public.rs", public);
     let plan = plan(ws.path(), None).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(anchor_lines(&plan), Vec::<String>::new(), "anchors in the release");
-    // the whole line goes, indentation and line ending with it; nothing else changes
     assert_eq!(released(&plan, LIB), ANCHORED_RELEASED);
-    assert_eq!(
-        released(&plan, "steps/01-one/tests/public.rs"),
-        "#[test]\nfn public() {\n    assert_eq!(2 + 2, 4);\n}\n"
-    );
+    assert_eq!(released(&plan, "steps/01-one/tests/public.rs"), public);
+    // what the book shows of each anchor: the student's code, the todo! where the solution was
+    let lib = released(&plan, LIB);
+    let todo_twice =
+        "    let _ = &x; // unused until you write the body\n    todo!(\"step 01: write the body of `twice`\")\n";
+    assert_eq!(included(lib, "inside"), todo_twice);
+    assert_eq!(included(lib, "twice_body"), todo_twice);
+    assert!(included(lib, "whole_twice").contains(&format!("pub fn twice(x: u32) -> u32 {{\n{todo_twice}}}\n")));
+    assert_eq!(included(lib, "given"), "    x.wrapping_mul(3)\n");
+    assert!(included(lib, "square").ends_with("    todo!(\"step 01: square it\")\n"));
     // the blocks are what they were: whole bodies, the marker's text, nothing of the anchors
     let blocks: Vec<(&str, bool)> =
         plan.removed.iter().map(|s| (s.block.function.as_str(), s.block.whole_body)).collect();
     assert_eq!(blocks, [("twice", true), ("square", true)]);
-    // the README's lines are the release's, which has lost the anchor lines above them
+    // the README's lines are the release's, anchor lines above the todo! counted
     let readme = released(&plan, "README.md");
     for (function, text) in [("twice", "write the body of `twice`"), ("square", "square it")] {
         let line = line_of(ANCHORED_RELEASED, &format!("todo!(\"step 01: {text}"));
         assert!(readme.contains(&format!("- `{function}` ({LIB}:{line}): ")), "`{function}` at {line}?\n{readme}");
     }
+    // an anchor line kept comes from its line in the workspace
+    let inside = line_of(ANCHORED_RELEASED, "ANCHOR_END: inside");
+    assert_eq!(plan.origin(Path::new(LIB), inside), Some(line_of(ANCHORED, "ANCHOR_END: inside")));
+    assert_eq!(plan.origin(Path::new(LIB), line_of(ANCHORED_RELEASED, "todo!(\"step 01: square")), None);
 
-    // handed out (--through 1): the solutions stay, without their anchors
+    // handed out (--through 1): the solutions stay as they are, anchors and all
     let plan = release::plan(ws.path(), Some(1)).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(anchor_lines(&plan), Vec::<String>::new(), "anchors in the --through 1 release");
-    let lib = released(&plan, LIB);
-    assert!(lib.contains("    // BEGIN SOLUTION\n    x.wrapping_mul(2)\n    // END SOLUTION\n}\n"), "{lib}");
-    assert!(lib.contains("    // BEGIN SOLUTION: square it\n    x.wrapping_mul(x)\n    // END SOLUTION\n}\n"), "{lib}");
+    assert_eq!(anchor_lines(released(&plan, LIB)), anchor_lines(ANCHORED));
+    assert_eq!(included(released(&plan, LIB), "inside"), "    x.wrapping_mul(2)\n");
 }
 
 #[test]
-fn a_release_without_its_anchors_builds() {
+fn a_release_with_its_anchors_builds() {
     let target = TempDir::new("anchored-target");
     let options =
         WriteOptions { check: true, target_dir: Some(target.path().to_path_buf()), ..WriteOptions::default() };
@@ -922,7 +944,7 @@ fn a_release_without_its_anchors_builds() {
         write(&plan(ws.path(), through).unwrap(), &out, &options)
             .unwrap_or_else(|e| panic!("--through {through:?}: {e}"));
         let lib = fs::read_to_string(out.join(LIB)).unwrap();
-        assert!(!lib.contains("ANCHOR"), "--through {through:?}:\n{lib}");
+        assert_eq!(anchor_lines(&lib), anchor_lines(ANCHORED), "--through {through:?}:\n{lib}");
     }
 }
 
@@ -932,7 +954,7 @@ fn a_leak_past_anchor_lines_is_named_at_its_line_in_the_workspace() {
     let given = "\npub fn given_square(x: u32) -> u32 {\n    // ANCHOR: copy\n    x.wrapping_mul(x)\n    // ANCHOR_END: copy\n}\n";
     let source = format!("{ANCHORED}{given}");
     let ws = workspace(&source);
-    // and a line of twice's in a test file, below anchors (line 7 in the workspace, 5 released)
+    // and a line of twice's in a test file, below anchors
     ws.write(
         "steps/01-one/tests/public.rs",
         "// ANCHOR: t\n// ANCHOR: u\n#[test]\nfn public() {\n    let x = 3u32;\n    let _ = {\n        x.wrapping_mul(2)\n    };\n}\n",
@@ -958,10 +980,9 @@ fn a_leak_past_anchor_lines_is_named_at_its_line_in_the_workspace() {
 }
 
 #[test]
-fn a_kept_block_shrunk_by_its_anchors_covers_its_own_lines_only() {
+fn a_kept_block_with_anchors_covers_its_own_lines_only() {
     // step 01 handed out, its block holding four anchor lines; right after it, given code with
-    // a line of step 02's solution (line 11 in the workspace, 7 in the release, which is inside
-    // the block's lines in the workspace): still a leak
+    // a line of step 02's solution (line 11): still a leak
     let ws = three_steps();
     let block = "pub fn one() -> u32 {\n    // BEGIN SOLUTION\n    // ANCHOR: one\n    // ANCHOR: one_more\n    1\n    // ANCHOR_END: one_more\n    // ANCHOR_END: one\n    // END SOLUTION\n}\n";
     ws.write(LIB, &format!("{block}pub fn two_again() -> u32 {{\n    200 + 2\n}}\n"));
@@ -972,9 +993,165 @@ fn a_kept_block_shrunk_by_its_anchors_covers_its_own_lines_only() {
     );
     assert!(e.ends_with("nothing was written (1 problem)"), "{e}");
     // the kept block's own lines are no leak, even one that a later step's solution shares
-    ws.write(LIB, &block.replace("    1\n", "    200 + 2\n"));
+    let block = block.replace("    1\n", "    200 + 2\n");
+    ws.write(LIB, &block);
     let plan = plan(ws.path(), Some(1)).unwrap_or_else(|e| panic!("{e}"));
-    assert!(released(&plan, LIB).contains("    // BEGIN SOLUTION\n    200 + 2\n    // END SOLUTION\n"));
+    assert_eq!(released(&plan, LIB), block);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The book: slides/ goes in, built from the release's own sources.
+
+#[test]
+fn the_book_goes_in_without_what_git_ignores_or_its_figures_manifest() {
+    let ws = workspace(STEP01);
+    ws.write("slides/.gitignore", "# the built book\n/book/\n")
+        .write("slides/book/index.html", "<html>the instructor's built book</html>\n")
+        .write("slides/src/notes.md.swp", "an editor's file\n")
+        .write(".gitignore", "/target\n*.accum\n*.swp\n");
+    let plan = plan(ws.path(), None).unwrap_or_else(|e| panic!("{e}"));
+    for kept in [
+        "slides/.gitignore",
+        "slides/book.toml",
+        "slides/src/SUMMARY.md",
+        "slides/src/pixels.md",
+        "slides/src/figures/cornell.png",
+    ] {
+        assert!(plan.files.contains_key(Path::new(kept)), "{kept} is not in the release");
+    }
+    for gone in ["slides/book/index.html", "slides/src/notes.md.swp", "slides/figures.toml"] {
+        assert!(!plan.files.contains_key(Path::new(gone)), "{gone} is in the release");
+    }
+    // the page's include is of the student's lib.rs
+    assert!(released(&plan, "slides/src/pixels.md").contains("{{#include ../../steps/01-one/src/lib.rs}}"));
+    assert!(released(&plan, LIB).contains("todo!(\"step 01: "));
+}
+
+#[test]
+fn an_include_of_what_the_release_leaves_out_is_an_error_naming_the_page_and_line() {
+    let ws = workspace(ANCHORED);
+    ws.write(
+        "slides/src/pixels.md",
+        "# Pixels\n\n```rust\n{{#include ../../steps/01-one/src/lib.rs:inside}}\n```\n\n\
+{{#include ../../catalogue/src/lib.rs}}\n\n```rust\n{{#rustdoc_include ../../tests/snapshots.rs:2:3}}\n```\n\n\
+{{#include ../../steps/01-one/grading/hidden.rs}} and {{#include ../../steps/01-one/src/lib.rs:nowhere}}\n\n\
+\\{{#include ../../catalogue/src/lib.rs}} is text, and so is {{#title Pixels}}\n\n{{#include ../../../../etc/passwd}}\n",
+    );
+    let e = plan(ws.path(), None).unwrap_err().message;
+    for expected in [
+        "slides/src/pixels.md:7: `{{#include ../../catalogue/src/lib.rs}}` names catalogue/src/lib.rs, which the release leaves out",
+        "slides/src/pixels.md:10: `{{#rustdoc_include ../../tests/snapshots.rs:2:3}}` names tests/snapshots.rs, which the release leaves out",
+        "slides/src/pixels.md:13: `{{#include ../../steps/01-one/grading/hidden.rs}}` names steps/01-one/grading/hidden.rs, which the release leaves out",
+        "slides/src/pixels.md:13: `{{#include ../../steps/01-one/src/lib.rs:nowhere}}`: steps/01-one/src/lib.rs as released has no `// ANCHOR: nowhere`",
+        "slides/src/pixels.md:17: `{{#include ../../../../etc/passwd}}` names a file outside the release",
+    ] {
+        assert!(e.contains(expected), "{expected}\nnot in\n{e}");
+    }
+    assert!(e.ends_with("nothing was written (5 problems)"), "{e}");
+}
+
+#[test]
+fn a_solution_quoted_on_a_page_is_a_leak() {
+    // a page of the book that quotes a line of a solution as text, in a code block and in prose
+    let ws = workspace(STEP01);
+    ws.write(
+        "slides/src/pixels.md",
+        "# Pixels\n\n```rust\nlet u = rng.pop().unwrap_or(0.0);\n```\n\nThe answer is `x.mul_add(2.0, 0.0)`, of course.\n",
+    );
+    let e = plan(ws.path(), None).unwrap_err().message;
+    for expected in [
+        format!(
+            "slides/src/pixels.md:4: a line of the solution of `sample_disc` ({LIB}:8): `let u = rng.pop().unwrap_or(0.0);`"
+        ),
+        format!("slides/src/pixels.md:7: a line of the solution of `twice` ({LIB}:19)"),
+    ] {
+        assert!(e.contains(&expected), "{expected}\nnot in\n{e}");
+    }
+    // handed out (--through 1), the same page is fine
+    plan(ws.path(), Some(1)).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// The `{{#include FILE:ANCHOR}}`s of a page, as (line, file relative to the workspace, anchor).
+fn includes(page: &Path, text: &str) -> Vec<(usize, PathBuf, Option<String>)> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        for (at, _) in line.match_indices("{{#include ") {
+            let rest = &line[at + "{{#include ".len()..];
+            let target = &rest[..rest.find("}}").expect("a closed include")];
+            let (file, anchor) = target.split_once(':').map_or((target, None), |(f, a)| (f, Some(a.to_string())));
+            out.push((n + 1, release::normalise(&page.parent().unwrap().join(file)), anchor));
+        }
+    }
+    out
+}
+
+#[test]
+fn this_workspaces_release_holds_the_book_whose_includes_show_the_students_code() {
+    let root = this_workspace();
+    let plan = plan(&root, None).unwrap_or_else(|e| panic!("{e}"));
+    // every file of the book's sources, the figures manifest aside
+    let mut book = Vec::new();
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, out);
+            } else {
+                out.push(path.strip_prefix(root).unwrap().to_path_buf());
+            }
+        }
+    }
+    walk(&root, &root.join("slides/src"), &mut book);
+    book.push("slides/book.toml".into());
+    assert!(book.len() > 100, "{} files in the book", book.len());
+    for file in &book {
+        assert!(plan.files.contains_key(file), "{} is not in the release", file.display());
+    }
+    assert!(!plan.files.contains_key(Path::new("slides/figures.toml")));
+    assert!(!plan.files.keys().any(|p| p.starts_with("slides/book")), "the built book is in the release");
+    // the steps' sources keep every anchor, and the book's includes all resolve in the release
+    for (path, file) in
+        plan.files.iter().filter(|(p, _)| p.starts_with("steps") && p.extension().is_some_and(|e| e == "rs"))
+    {
+        let workspace = fs::read_to_string(root.join(path)).unwrap();
+        let released = std::str::from_utf8(&file.contents).unwrap();
+        assert_eq!(anchor_lines(released), anchor_lines(&workspace), "{}: the anchors", path.display());
+    }
+    let secret: BTreeSet<String> = solution_blocks(&root)
+        .into_iter()
+        .flat_map(|(_, lines)| lines)
+        .filter(|l| !release::is_anchor_line(l))
+        .map(|l| release::normalise_line(&l))
+        .filter(|l| !l.is_empty() && !trivial(l) && !release::SHARED_LINES.contains(&l.as_str()))
+        .collect();
+    let (mut count, mut todos) = (0, 0);
+    for (page, file) in
+        plan.files.iter().filter(|(p, _)| p.starts_with("slides/src") && p.extension().is_some_and(|e| e == "md"))
+    {
+        let text = std::str::from_utf8(&file.contents).unwrap();
+        for (line, target, anchor) in includes(page, text) {
+            count += 1;
+            let place = format!("{}:{line}", page.display());
+            let source =
+                plan.text(&target).unwrap_or_else(|| panic!("{place}: {} is not in the release", target.display()));
+            let shown = match &anchor {
+                Some(name) => included(source, name),
+                None => source.to_string(),
+            };
+            assert!(!shown.trim().is_empty(), "{place}: the include shows nothing");
+            todos += usize::from(shown.contains("todo!(\"step "));
+            for l in shown.lines().map(release::normalise_line) {
+                assert!(!secret.contains(&l), "{place}: the released book shows a line of a solution: `{l}`");
+            }
+        }
+        for (n, l) in text.lines().enumerate() {
+            let l = release::normalise_line(l);
+            assert!(!secret.contains(&l), "{}:{}: a line of a solution: `{l}`", page.display(), n + 1);
+        }
+    }
+    assert!(count >= 30, "{count} includes in the book");
+    // the includes of a solution's lines show the todo! in its place
+    assert!(todos >= 20, "{todos} includes show a todo!");
 }
 
 #[test]
@@ -998,7 +1175,7 @@ fn an_anchor_quoted_in_a_doc_is_not_a_line_of_the_solution_it_was_in() {
 }
 
 #[test]
-fn an_anchor_the_release_could_not_remove_is_an_error_at_its_line() {
+fn an_anchor_not_alone_on_its_line_is_an_error_at_its_line() {
     let ws =
         workspace("pub fn f() -> u32 {\n    let x = 1; // ANCHOR: x\n    x\n}\n/// ANCHOR_END: x\npub fn g() {}\n");
     ws.write("steps/01-one/tests/public.rs", "#[test]\nfn public() {\n    /* ANCHOR: t */\n}\n");
@@ -1009,7 +1186,7 @@ fn an_anchor_the_release_could_not_remove_is_an_error_at_its_line() {
         ("steps/01-one/tests/public.rs:3".to_string(), "/* ANCHOR: t */"),
     ] {
         assert!(
-            e.contains(&format!("{place}: an mdBook anchor must be a line comment alone on its line, `// ANCHOR: name` or `// ANCHOR_END: name` (the release removes those lines): `{line}`")),
+            e.contains(&format!("{place}: an mdBook anchor must be a line comment alone on its line, `// ANCHOR: name` or `// ANCHOR_END: name` (mdBook leaves an anchor's whole line out of what it includes): `{line}`")),
             "{place}: {e}"
         );
     }
@@ -1208,7 +1385,16 @@ fn this_workspace_releases_without_its_solutions_catalogue_or_snapshots() {
     let mut todos = 0;
     for (path, file) in &plan.files {
         let p = path.to_string_lossy().replace('\\', "/");
-        for gone in ["catalogue/", "tests/snapshots", "tests/", ".ci/", "slides/", "target/", ".git/"] {
+        for gone in [
+            "catalogue/",
+            "tests/snapshots",
+            "tests/",
+            ".ci/",
+            "slides/book/",
+            "slides/figures.toml",
+            "target/",
+            ".git/",
+        ] {
             assert!(!p.starts_with(gone), "{p} is in the release");
         }
         assert!(!p.contains("/grading/") && !p.ends_with(".snap.new"), "{p} is in the release");
@@ -1228,9 +1414,7 @@ fn this_workspace_releases_without_its_solutions_catalogue_or_snapshots() {
         }
     }
     assert_eq!(todos, blocks.len(), "one todo! a block");
-    // the slides' anchors are gone, and each todo!'s line, which the student README names, is
-    // the line of a todo! in the release
-    assert_eq!(anchor_lines(&plan), Vec::<String>::new(), "anchors in the release");
+    // each todo!'s line, which the student README names, is the line of a todo! in the release
     for r in &plan.removed {
         let line = r.todo_line.expect("a removed block's todo! line");
         let text = released(&plan, &r.file.to_string_lossy()).lines().nth(line - 1).unwrap_or_default();
@@ -1267,6 +1451,7 @@ fn no_line_of_a_solution_of_this_workspace_is_in_its_release() {
     let secret: BTreeSet<String> = solution_blocks(&root)
         .into_iter()
         .flat_map(|(_, lines)| lines)
+        .filter(|l| !release::is_anchor_line(l))
         .map(|l| release::normalise_line(&l))
         .filter(|l| !l.is_empty() && !trivial(l) && !release::SHARED_LINES.contains(&l.as_str()))
         .collect();
@@ -1331,6 +1516,8 @@ fn trax_release_writes_the_release_of_the_workspace_it_runs_in() {
 
     // a broken marker: status 1, one line an error, each naming the file and line
     ws.write(LIB, "//! Step 01: the one step (slide 1).\npub fn f() {\n    // END SOLUTION\n}\n\npub fn g() {\n    // BEGIN SOLUTION\n");
+    // (the manifest lists no function: the broken file has no block the release could read)
+    ws.write("course.toml", &course_manifest(&[(1, "01-one", "//! Step 01: the one step (slide 1).\n", &["public"])]));
     let other = place.path().join("other");
     let o =
         trax(&["release", "--out", other.to_str().unwrap(), "--workspace", ws.path().to_str().unwrap()], place.path());

@@ -7,6 +7,9 @@
 //!   uses is a `[[figure]]` of `slides/figures.toml` (what `trax figures` draws), and every
 //!   figure of the manifest is used by some page.
 //! - **The build**: mdbook exits 0 and says nothing but its `INFO` lines.
+//! - **A student's book**: the book a real `trax release` of this workspace ships, built from
+//!   the release's own sources, builds with nothing but INFO said, its links resolve, and its
+//!   pages show the student's `todo!()` where the course's book shows a solution.
 //! - **The built book's files**: no page holds a leftover `{{#include` (a file mdBook could not
 //!   read); every internal `href` and `src` of every page (not `http(s):`, `mailto:` or `data:`)
 //!   and every `url(...)` of its style sheets resolves to a file of the book, and a `#fragment`
@@ -898,6 +901,47 @@ fn every_page_opens_in_chromium_with_its_images_and_no_console_message() {
         let bytes = fs::read(shot).unwrap_or_else(|e| panic!("{}: {e}", shot.display()));
         assert!(is_png(&bytes, WINDOW.0, 10_000), "the screenshot of {}: {}", page.display(), shot.display());
     }
+}
+
+// ---- The student's book ----------------------------------------------------------------------------
+
+/// A student release ships the book, and its pages include the release's own sources: built
+/// from a real `trax release` of this workspace, mdbook says nothing but INFO, every link of
+/// the built pages resolves, and the code of the pages is the student's (`todo!()` where the
+/// course's book shows a solution).
+#[test]
+fn the_book_of_a_student_release_builds_and_shows_the_students_code() {
+    let Some(mdbook) = mdbook() else { return };
+    let dir = TempDir::new("release");
+    let release = dir.0.join("release");
+    let o = Command::new(env!("CARGO_BIN_EXE_trax"))
+        .arg("release")
+        .arg("--out")
+        .arg(&release)
+        .arg("--workspace")
+        .arg(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "trax release: {}", String::from_utf8_lossy(&o.stderr));
+    let book = release.join("slides");
+    assert!(!book.join("figures.toml").exists() && !book.join("book").exists());
+    let dest = dir.0.join("built");
+    assert_none(&build(&mdbook, &book, &dest), "mdbook build of the released slides said more than INFO");
+    let (faults, pages) = built_faults(&dest);
+    assert_none(&faults, "the released book");
+    // the same pages as the course's book, the code on them the student's
+    let ours = TempDir::new("ours");
+    assert_none(&build(&mdbook, &slides(), &ours.0), "mdbook build slides said more than INFO");
+    assert_eq!(files(&dest, "html"), files(&ours.0, "html"), "the released book's pages");
+    let hemicube = fs::read_to_string(dest.join("hemisphere-sampling/hemicube.html")).unwrap();
+    assert!(hemicube.contains("todo!("), "the released hemicube page shows no todo!():\n{hemicube}");
+    let theirs = fs::read_to_string(ours.0.join("hemisphere-sampling/hemicube.html")).unwrap();
+    assert!(!theirs.contains("todo!("), "the course's own hemicube page shows a todo!()");
+    // the pages whose code is a solution in the course's book and a todo!() in the student's
+    let todos = |root: &Path, page: &Path| fs::read_to_string(root.join(page)).unwrap().matches("todo!(").count();
+    let changed = files(&dest, "html").iter().filter(|p| todos(&dest, p) > todos(&ours.0, p)).count();
+    eprintln!("the released book: {pages} pages, {changed} of them with the student's todo!() in their code");
+    assert!(changed >= 15, "{changed} pages of the released book show the student's todo!()");
 }
 
 // ---- The checks themselves -----------------------------------------------------------------------

@@ -10,7 +10,9 @@
 //! # What goes in
 //!
 //! Only the top-level entries of [`RELEASED`]: `trax-sim/`, `testkit/`, `steps/`, `scenes/`,
-//! `configs/`, `src/` (the `trax` command; the front end calls the steps' functions, whose
+//! `configs/`, `slides/` (the lecture's book: `book.toml`, its pages and figures, which include
+//! the release's own sources, so that the student's book shows their code), `src/` (the `trax`
+//! command; the front end calls the steps' functions, whose
 //! `todo!()` bodies compile), `examples/`, `workspace-hack/` (the features shared dependencies
 //! are built with, so that one step's build reuses the others'), `Cargo.toml` (its workspace
 //! members reduced to what the release holds), `Cargo.lock` (the removed members' entries
@@ -20,7 +22,7 @@
 //! [`STAMP`]. Every other top-level entry stays out and the summary lists it: the instructor's
 //! `README.md`, `catalogue/` (planted mistakes and alternative solutions), the root package's
 //! `tests/` (the front end's end-to-end tests and the byte-exact snapshots of the solutions'
-//! renders, `tests/snapshots/`), `slides/`, `.ci/`, `.git/`, `target/`, and anything added later
+//! renders, `tests/snapshots/`), `.ci/`, `.git/`, `target/`, and anything added later
 //! until it is listed here (a manifest's `path` into an entry left out is an error, so a new
 //! crate the workspace needs cannot be forgotten silently).
 //!
@@ -30,23 +32,31 @@
 //! - directories named `grading/` stay out: the hidden grading tests live in
 //!   `steps/NN-name/grading/`, and no step's `Cargo.toml` names them (a grader includes them by
 //!   path, as the catalogue includes the public checks);
-//! - directories named `target/`, the files the workspace's `.gitignore` ignores, and insta's
-//!   pending snapshots (`*.snap.new`, `*.pending-snap`) stay out;
+//! - directories named `target/`, the files a `.gitignore` ignores (the workspace's, and one of
+//!   a directory for what is below it: `slides/.gitignore` keeps the built book, `slides/book/`,
+//!   out), and insta's pending snapshots (`*.snap.new`, `*.pending-snap`) stay out; so do the
+//!   [`INSTRUCTOR_ONLY`] paths, `slides/figures.toml` among them (what `trax figures` draws);
 //! - a snapshot (`*.snap`) under `steps/` is an error: it would hold a solution's output byte for
 //!   byte (trax-sim's own snapshots hold the simulator's report, not a solution, and go in);
 //! - a `path = "..."` in a released `Cargo.toml` that points at something left out is an error
 //!   naming the manifest's line, since the release would not build;
 //! - mdBook's anchor lines (`// ANCHOR: name`, `// ANCHOR_END: name`, alone on their lines;
-//!   [`is_anchor_line`]), with which the slides include parts of a step's source, are removed
-//!   from every file, the whole line; anything else in a step that mdBook would read as an
-//!   anchor (one after code on its line, in a doc comment) is an error, since it could not be
-//!   removed without what shares its line.
+//!   [`is_anchor_line`]), with which the slides include parts of a step's source, stay; those
+//!   inside a replaced solution block are kept around its `todo!()` ([`released_block`]), so
+//!   that the book's include shows the student's code there. Anything else in a step that
+//!   mdBook would read as an anchor (one after code on its line, in a doc comment) is an error:
+//!   mdBook leaves its whole line out of what it includes;
+//! - every include of a released page of the book (`{{#include FILE...}}` in
+//!   `slides/src/**/*.md`) must name a file the release holds, and an anchor that FILE has as
+//!   released ([`book_includes`]): an include of `catalogue/`, the root `tests/` or a
+//!   `grading/` directory is an error naming the page and line.
 //!
 //! Last, no line of a removed solution may be in any released file, trivial lines aside
 //! ([`is_trivial`]: `}`, `} else {`, `return Vec3::ZERO;`) and the few [`SHARED_LINES`] that are
 //! how the given code uses the course's API too (`let ray = ctx.camera().make_ray(x, y);`); in
-//! comments and other text files a line quoted anywhere in a line counts. A solution copied into
-//! a doc comment, another step or a test is an error naming both places.
+//! comments and other text files (the book's pages among them) a line quoted anywhere in a line
+//! counts. A solution copied into a doc comment, another step, a test or a page of the book is
+//! an error naming both places.
 //!
 //! Whether the release *compiles* is known only by building it: `--check` runs `cargo build
 //! --locked --offline` in the temporary directory and writes nothing if it fails. The release
@@ -73,6 +83,7 @@ pub const RELEASED: &[&str] = &[
     "examples",
     "rustfmt.toml",
     "scenes",
+    "slides",
     "src",
     "steps",
     "testkit",
@@ -83,9 +94,11 @@ pub const RELEASED: &[&str] = &[
 /// What stays out of the released entries because only the instructor runs it: the sources of
 /// `trax release`, `trax grade` and `trax figures` (built behind the root package's
 /// `instructor` feature, which the release's `Cargo.toml` does not have: see
-/// [`student_manifest`]). A student's build compiles none of it and its source is not handed
-/// out.
+/// [`student_manifest`]), and the manifest `trax figures` draws the slides' figures from (the
+/// released book has the figures themselves, `slides/src/figures/*.png`). A student's build
+/// compiles none of it and its source is not handed out.
 pub const INSTRUCTOR_ONLY: &[&str] = &[
+    "slides/figures.toml",
     "src/course/figures",
     "src/course/grade",
     "src/course/markers.rs",
@@ -296,8 +309,8 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
             kept.extend(blocks.iter().map(|b| solution(b, None)));
             continue;
         }
-        let with_steps: Vec<(&Block, u32)> = blocks.iter().map(|b| (b, step)).collect();
-        let replaced = markers::replace_blocks(source, &with_steps);
+        let replacements: Vec<Vec<(String, usize)>> = blocks.iter().map(|b| released_block(source, b, step)).collect();
+        let replaced = replace_keeping_anchors(source, &blocks, &replacements);
         // the imports only the solutions used, allowed to be unused until the student's code uses them
         let solutions_text: String =
             blocks.iter().flat_map(|b| markers::block_lines(source, b)).collect::<Vec<_>>().join("\n");
@@ -307,17 +320,18 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         // does each allow line above it
         let mut shift: isize = 0;
         // where each released line comes from: each block's lines become its replacement's,
-        // lines the release writes
+        // lines the release writes, and the anchor lines it keeps
         let mut origin = Vec::new();
         let mut next = 1;
-        for b in &blocks {
-            let replacement = b.replacement(step, "\n").lines().count() as isize;
-            let todo_line = (b.begin as isize + shift) as usize + replacement as usize - 1;
+        for (b, lines) in blocks.iter().zip(&replacements) {
+            // the todo! is the last line the release writes
+            let at = lines.iter().rposition(|(_, from)| *from == 0).unwrap_or(0);
+            let todo_line = (b.begin as isize + shift) as usize + at;
             let todo_line = todo_line + allow.iter().filter(|&&l| l < todo_line).count();
             removed.push(solution(b, Some(todo_line)));
-            shift += replacement - (b.end - b.begin + 1) as isize;
+            shift += lines.len() as isize - (b.end - b.begin + 1) as isize;
             origin.extend(next..b.begin);
-            origin.extend(std::iter::repeat_n(0, replacement as usize));
+            origin.extend(lines.iter().map(|(_, from)| *from));
             next = b.end + 1;
         }
         origin.extend(next..=source.split_inclusive('\n').count());
@@ -354,25 +368,6 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
                 blocks.join(", ")
             ));
         }
-    }
-
-    // mdBook's anchor lines, out of every text file; the todo!s move up past those removed
-    for (path, file) in files.iter_mut() {
-        let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
-        let (released, anchors) = without_anchors(text);
-        if anchors.is_empty() {
-            continue;
-        }
-        for s in removed.iter_mut().filter(|s| &s.file == path) {
-            s.todo_line = s.todo_line.map(|l| l - anchors.iter().filter(|&&a| a < l).count());
-        }
-        let origin = origins.entry(path.clone()).or_insert_with(|| (1..=text.split_inclusive('\n').count()).collect());
-        let mut k = 0;
-        origin.retain(|_| {
-            k += 1;
-            !anchors.contains(&k)
-        });
-        file.contents = released.into_bytes();
     }
 
     // the manifests and the lock
@@ -436,6 +431,7 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
         ),
     };
     plan.files.insert(STAMP.into(), File { contents: stamp.into_bytes(), executable: false });
+    errors.extend(book_includes(&plan.files));
     errors.extend(leaks(&plan));
     if !errors.is_empty() {
         return Err(Error::input(format!(
@@ -502,8 +498,9 @@ fn collect(
             left_out.push(format!("{}/", slash(rel)));
             return Ok(());
         }
+        let ignored = ignored.within(root, rel);
         for child in read_dir_sorted(&path)? {
-            collect(root, &rel.join(child), ignored, files, left_out, errors)?;
+            collect(root, &rel.join(child), &ignored, files, left_out, errors)?;
         }
         return Ok(());
     }
@@ -538,30 +535,49 @@ fn slash(path: &Path) -> String {
     path.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
 }
 
-/// The workspace's `.gitignore`, read simply: a pattern with a leading `/` names a path from
-/// the top, any other a file or directory name anywhere; `*` stands for any characters.
+/// The workspace's `.gitignore` files, read simply: the top one, and each one of a directory
+/// below it (`slides/.gitignore`), whose patterns speak of what is under that directory. A
+/// pattern with a leading `/` names a path from the file's directory, any other a file or
+/// directory name anywhere below it; `*` stands for any characters.
+#[derive(Clone)]
 struct Ignore {
-    patterns: Vec<String>,
+    /// Each pattern with the directory (relative, `/`-separated, empty at the top) of the
+    /// `.gitignore` it is in.
+    patterns: Vec<(String, String)>,
 }
 
 impl Ignore {
     fn read(workspace: &Path) -> Ignore {
-        let text = fs::read_to_string(workspace.join(".gitignore")).unwrap_or_default();
-        let patterns = text
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#') && !l.starts_with('!'))
-            .map(|l| l.trim_end_matches('/').to_string())
-            .collect();
-        Ignore { patterns }
+        Ignore { patterns: Vec::new() }.within(workspace, Path::new(""))
+    }
+
+    /// These patterns and those of `root/dir/.gitignore`, if there is one.
+    fn within(&self, root: &Path, dir: &Path) -> Ignore {
+        let mut out = self.clone();
+        let text = fs::read_to_string(root.join(dir).join(".gitignore")).unwrap_or_default();
+        let base = slash(dir);
+        out.patterns.extend(
+            text.lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with('#') && !l.starts_with('!'))
+                .map(|l| (base.clone(), l.trim_end_matches('/').to_string())),
+        );
+        out
     }
 
     fn matches(&self, rel: &Path) -> bool {
         let path = slash(rel);
         let name = rel.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        self.patterns.iter().any(|p| match p.strip_prefix('/') {
-            Some(anchored) => glob(anchored, &path),
-            None => glob(p, &name),
+        self.patterns.iter().any(|(base, p)| {
+            let Some(below) =
+                (if base.is_empty() { Some(path.as_str()) } else { path.strip_prefix(&format!("{base}/")) })
+            else {
+                return false;
+            };
+            match p.strip_prefix('/') {
+                Some(anchored) => glob(anchored, below),
+                None => glob(p, &name),
+            }
         })
     }
 }
@@ -862,8 +878,9 @@ pub fn prune_lock(lock: &str, dropped: &BTreeSet<String>) -> String {
 
 /// Whether `line` is one of mdBook's anchor lines: a line comment alone on its line (blanks
 /// aside), `// ANCHOR: name` or `// ANCHOR_END: name`, with which the slides cut a part out of
-/// a step's source (`{{#include ../../steps/NN-name/src/lib.rs:name}}`). They are the slides'
-/// and mean nothing to a student: the release removes them, the whole line, from every file.
+/// a step's source (`{{#include ../../../steps/NN-name/src/lib.rs:name}}`). The release keeps
+/// them, those inside a replaced solution block too ([`released_block`]), so that the released
+/// book's includes cut the same parts out of the student's code.
 pub fn is_anchor_line(line: &str) -> bool {
     let Some(comment) = line.trim().strip_prefix("//") else { return false };
     let comment = comment.trim_start();
@@ -888,37 +905,169 @@ fn mdbook_reads_an_anchor(line: &str) -> bool {
     })
 }
 
-/// `text` without its anchor lines ([`is_anchor_line`]), and the lines removed (1-based, in
-/// `text`). Every other line is kept byte for byte, its line ending too.
-fn without_anchors(text: &str) -> (String, Vec<usize>) {
-    let mut out = String::with_capacity(text.len());
-    let mut removed = Vec::new();
-    for (k, line) in text.split_inclusive('\n').enumerate() {
-        if is_anchor_line(line) {
-            removed.push(k + 1);
-        } else {
-            out += line;
+/// Whether an anchor line ([`is_anchor_line`]) opens its anchor (`// ANCHOR: name`) rather
+/// than closes it (`// ANCHOR_END: name`).
+fn opens_anchor(line: &str) -> bool {
+    line.trim().trim_start_matches('/').trim_start().starts_with("ANCHOR:")
+}
+
+/// What replaces block `b` of `source` in a release, line by line, each with its line in the
+/// workspace (0 for a line the release writes): the block's [`Block::replacement`] between the
+/// anchor lines the block holds, those that open an anchor before it and those that close one
+/// after it, each as it is in the workspace. An anchor the slides put inside a solution (the
+/// loop of a kernel, say) stays where mdBook finds it, and the released book shows the
+/// student's `todo!()` there.
+fn released_block(source: &str, b: &Block, step: u32) -> Vec<(String, usize)> {
+    let lines: Vec<&str> = source.split_inclusive('\n').collect();
+    let marker = lines.get(b.begin - 1).copied().unwrap_or("");
+    let newline = if marker.ends_with("\r\n") { "\r\n" } else { "\n" };
+    let anchors: Vec<(usize, &str)> =
+        (b.begin + 1..b.end).map(|n| (n, lines[n - 1])).filter(|(_, l)| is_anchor_line(l)).collect();
+    let mut out: Vec<(String, usize)> =
+        anchors.iter().filter(|(_, l)| opens_anchor(l)).map(|(n, l)| (l.to_string(), *n)).collect();
+    out.extend(b.replacement(step, newline).split_inclusive('\n').map(|l| (l.to_string(), 0)));
+    out.extend(anchors.iter().filter(|(_, l)| !opens_anchor(l)).map(|(n, l)| (l.to_string(), *n)));
+    out
+}
+
+/// `source` with each of `blocks` replaced by its lines of `replacements` ([`released_block`]);
+/// every other line kept byte for byte, line endings included.
+fn replace_keeping_anchors(source: &str, blocks: &[Block], replacements: &[Vec<(String, usize)>]) -> String {
+    let mut out = String::with_capacity(source.len());
+    let mut skip_to = 0;
+    for (i, line) in source.split_inclusive('\n').enumerate() {
+        let number = i + 1;
+        if number <= skip_to {
+            continue;
+        }
+        match blocks.iter().position(|b| b.begin == number) {
+            Some(k) => {
+                replacements[k].iter().for_each(|(l, _)| out += l);
+                skip_to = blocks[k].end;
+            }
+            None => out += line,
         }
     }
-    (out, removed)
+    out
 }
 
 /// An error for each line of a step's file that mdBook would read as an anchor but that is not
-/// an anchor line of its own (`let x = 1; // ANCHOR: x`, `/// ANCHOR: x`): the release could not
-/// remove it without removing code or docs, and would hand the slides' anchor to the student.
+/// an anchor line of its own (`let x = 1; // ANCHOR: x`, `/// ANCHOR: x`): mdBook leaves the
+/// whole line out of what it includes, code or doc with it, and inside a solution block the
+/// release could not keep the anchor without keeping the solution's line.
 fn misplaced_anchors(path: &Path, text: &str) -> Vec<String> {
     text.lines()
         .enumerate()
         .filter(|(_, line)| mdbook_reads_an_anchor(line) && !is_anchor_line(line))
         .map(|(k, line)| {
             format!(
-                "{}:{}: an mdBook anchor must be a line comment alone on its line, `// ANCHOR: name` or `// ANCHOR_END: name` (the release removes those lines): `{}`",
+                "{}:{}: an mdBook anchor must be a line comment alone on its line, `// ANCHOR: name` or `// ANCHOR_END: name` (mdBook leaves an anchor's whole line out of what it includes): `{}`",
                 slash(path),
                 k + 1,
                 line.trim()
             )
         })
         .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// The book's includes.
+
+/// Where the released book's pages are: `slides/src/**/*.md`.
+pub const BOOK_PAGES: &str = "slides/src";
+
+/// Whether `name` follows `key` in `line` as mdBook reads an anchor (`ANCHOR:\s*([\w_-]+)`:
+/// the whole run of word characters is the name).
+fn names_anchor(line: &str, key: &str, name: &str) -> bool {
+    line.match_indices(key).any(|(at, _)| {
+        let rest = line[at + key.len()..].trim_start();
+        let word: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '-').collect();
+        word == name
+    })
+}
+
+/// `dir/rel` with `..` and `.` resolved, or `None` if it climbs above the release's top.
+fn inside(dir: &Path, rel: &str) -> Option<PathBuf> {
+    let mut out = PathBuf::new();
+    for c in dir.join(rel).components() {
+        match c {
+            Component::ParentDir => {
+                if !out.pop() {
+                    return None;
+                }
+            }
+            Component::CurDir => {}
+            Component::Normal(n) => out.push(n),
+            _ => return None,
+        }
+    }
+    Some(out)
+}
+
+/// An error for each of mdBook's includes in a released page of the book ([`BOOK_PAGES`]:
+/// `{{#include FILE}}`, `{{#include FILE:ANCHOR}}`, `{{#include FILE:LINES}}`, and
+/// `{{#rustdoc_include ...}}` and `{{#playground ...}}` alike) that the release cannot
+/// satisfy: FILE, relative to the page, must be a file the release holds (not one of
+/// `catalogue/`, the root `tests/`, a `grading/` directory, ...), and an ANCHOR must open and
+/// then close in FILE as released. The book is built from the release's own sources, so an
+/// include that does not resolve there would show the student an empty block or an error.
+fn book_includes(files: &BTreeMap<PathBuf, File>) -> Vec<String> {
+    let mut errors = Vec::new();
+    for (page, file) in files.range(PathBuf::from(BOOK_PAGES)..) {
+        if !page.starts_with(BOOK_PAGES) {
+            break;
+        }
+        if page.extension().is_none_or(|e| e != "md") {
+            continue;
+        }
+        let Ok(text) = std::str::from_utf8(&file.contents) else { continue };
+        let dir = page.parent().unwrap_or(Path::new(""));
+        for (n, line) in text.lines().enumerate() {
+            for (at, _) in line.match_indices("{{#") {
+                // an escaped directive is text mdBook shows as it is
+                if line[..at].ends_with('\\') {
+                    continue;
+                }
+                let rest = &line[at + 3..];
+                let Some(end) = rest.find("}}") else { continue };
+                let mut words = rest[..end].split_whitespace();
+                if !matches!(words.next(), Some("include" | "rustdoc_include" | "playground")) {
+                    continue;
+                }
+                let Some(target) = words.next() else { continue };
+                let directive = &line[at..at + 3 + end + 2];
+                let place = format!("{}:{}", slash(page), n + 1);
+                let (name, part) = target.split_once(':').map_or((target, None), |(f, p)| (f, Some(p)));
+                let Some(path) = inside(dir, name) else {
+                    errors.push(format!("{place}: `{directive}` names a file outside the release"));
+                    continue;
+                };
+                let Some(included) = files.get(&path) else {
+                    errors.push(format!(
+                        "{place}: `{directive}` names {}, which the release leaves out (the book is built from the release's own files)",
+                        slash(&path)
+                    ));
+                    continue;
+                };
+                let Some(anchor) = part.map(|p| p.split(':').next().unwrap_or(p)) else { continue };
+                if anchor.is_empty() || anchor.chars().all(|c| c.is_ascii_digit()) {
+                    continue;
+                }
+                let Ok(source) = std::str::from_utf8(&included.contents) else { continue };
+                let lines: Vec<&str> = source.lines().collect();
+                let start = lines.iter().position(|l| names_anchor(l, "ANCHOR:", anchor));
+                let closed =
+                    start.is_some_and(|s| lines[s + 1..].iter().any(|l| names_anchor(l, "ANCHOR_END:", anchor)));
+                if !closed {
+                    errors.push(format!(
+                        "{place}: `{directive}`: {} as released has no `// ANCHOR: {anchor}` followed by its `// ANCHOR_END: {anchor}`",
+                        slash(&path)
+                    ));
+                }
+            }
+        }
+    }
+    errors
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -967,20 +1116,12 @@ pub const SHARED_LINES: &[&str] = &[
     "let d2 = to_light.length_squared();",
     // a random point of the pixel from step 01, as step 02's given splatting kernel takes it
     "let (x, y) = random_sample(ctx, px);",
-    // the emitter list and a uniform number, as the tests of `pick_emitter` get them, and entry
-    // k's triangle address (the list's layout, which its doc states)
-    "let (list, count) = ctx.emitters();",
-    "let u = ctx.trax_rand();",
-    "let k = pick_emitter(ctx, list, count, u);",
-    "let tri = ctx.loadi(list, 2 * k);",
     // a running sum
     "let mut sum = 0.0;",
     // a loop over a pixel's k x k strata (the tests draw every stratum too)
     "for index in 0..k * k {",
     // a match arm naming a filter's fields
     "Filter::Gaussian { radius, sigma } => {",
-    // the student's own function called, as the tests call it
-    "let (b1, b2) = sample_triangle(u1, u2);",
     // Snell's law past the critical angle (the tests' oracle has its own, in Fresnel's sine form)
     "if sin_t >= 1.0 {",
 ];
@@ -1006,7 +1147,7 @@ fn leaks(plan: &Plan) -> Vec<String> {
     for s in &plan.removed {
         for (k, l) in s.lines.iter().enumerate() {
             let line = normalise_line(l);
-            // an anchor line is the slides', not the solution's, and no release holds one
+            // an anchor line is the slides', not the solution's: the release keeps it
             if !may_appear(&line) && !is_anchor_line(l) {
                 by_line.entry(line).or_default().push((s, s.block.begin + 1 + k));
             }
@@ -1056,14 +1197,15 @@ fn leaks(plan: &Plan) -> Vec<String> {
 /// The student README: [`README_TEMPLATE`] with the steps, what each asks, and the solutions
 /// handed out.
 pub fn student_readme(plan: &Plan) -> String {
-    let mut steps = String::from("| Step | Crate | The lesson | Its tests |\n|---|---|---|---|\n");
+    let mut steps = String::from("| Step | Crate | The lesson | The lecture | Its tests |\n|---|---|---|---|---|\n");
     for s in &plan.steps {
         let _ = writeln!(
             steps,
-            "| {:02} | `{}` | {} | `cargo test -p {}` |",
+            "| {:02} | `{}` | {} | {} | `cargo test -p {}` |",
             s.number,
             slash(&s.path),
             lesson(&s.title),
+            lecture_cell(s),
             s.package
         );
     }
@@ -1114,6 +1256,20 @@ pub fn student_readme(plan: &Plan) -> String {
         .replace("{{STEPS}}", steps.trim_end())
         .replace("{{TASKS}}", tasks.trim_end())
         .replace("{{KEPT}}", &kept)
+}
+
+/// The README's cell of a step's lecture: each chapter's directory, linked to its first page
+/// (the lesson's cell names the slides).
+fn lecture_cell(step: &Step) -> String {
+    let chapters: Vec<String> = step
+        .lecture
+        .iter()
+        .map(|c| {
+            let dir = slash(c);
+            format!("[`{dir}/`]({dir}/index.md)")
+        })
+        .collect();
+    chapters.join(", ")
 }
 
 /// A lesson's title without its "Step NN: " and its final full stop.
