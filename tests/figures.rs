@@ -131,7 +131,7 @@ fn a_bad_manifest_names_its_line_and_writes_nothing() {
     }
 }
 
-/// In a workspace without the slides (a student release), the error says why they are missing.
+/// In a workspace without the figures' manifest (a student release), the error says why it is missing.
 #[test]
 fn a_workspace_without_slides_says_they_are_the_lecturers() {
     let dir = Dir::new("release");

@@ -332,7 +332,7 @@ pub fn run(args: &FiguresArgs) -> Result<String> {
     let manifest = args.manifest.clone().unwrap_or_else(|| workspace.join("slides").join("figures.toml"));
     if args.manifest.is_none() && !manifest.is_file() {
         return Err(Error::input(format!(
-            "{} is not there: the slides and their figures are the lecturer's, and a student release leaves them out",
+            "{} is not there: the figures' manifest is the lecturer's, and a student release leaves it out (its book has the figures themselves)",
             manifest.display()
         )));
     }
