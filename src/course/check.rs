@@ -552,18 +552,10 @@ fn named_function(message: &str, lesson: &[String]) -> Option<String> {
 /// The names of the `fn`s of `step`'s lesson (its `src/lib.rs`).
 fn lesson_functions(workspace: &Path, step: &Step) -> Vec<String> {
     let source = std::fs::read_to_string(workspace.join(step.dir()).join("src/lib.rs")).unwrap_or_default();
-    let mut names: Vec<String> = source.lines().filter_map(fn_name).collect();
+    let mut names: Vec<String> = source.lines().filter_map(super::todo::fn_name).collect();
     names.sort();
     names.dedup();
     names
-}
-
-/// `NAME` of a line of code declaring `fn NAME` (after `pub`, `const`, ...), not in a comment.
-fn fn_name(line: &str) -> Option<String> {
-    let code = line.split("//").next()?;
-    let mut words = code.split(|c: char| !(c.is_alphanumeric() || c == '_')).filter(|w| !w.is_empty());
-    words.by_ref().find(|w| *w == "fn")?;
-    words.next().map(str::to_string)
 }
 
 /// Whether a passing test of the step's own test files checks one of the student's functions

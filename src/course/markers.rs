@@ -141,6 +141,21 @@ pub fn todo_literal(text: &str) -> String {
 /// replaced by their [`Block::replacement`], each with its step's number. Other lines are kept
 /// byte for byte, line endings included.
 pub fn replace_blocks(source: &str, blocks: &[(&Block, u32)]) -> String {
+    splice_blocks(
+        source,
+        blocks.iter().map(|(block, step)| {
+            let marker = source.split_inclusive('\n').nth(block.begin - 1).unwrap_or("");
+            let newline = if marker.ends_with("\r\n") { "\r\n" } else { "\n" };
+            (*block, block.replacement(*step, newline))
+        }),
+    )
+}
+
+/// `source` with each block's lines, its markers included, replaced by the text given with it;
+/// every other line kept byte for byte, line endings included. What [`replace_blocks`] and the
+/// release (which keeps the slides' anchor lines of a block around its replacement) share.
+pub fn splice_blocks<'a>(source: &str, replacements: impl IntoIterator<Item = (&'a Block, String)>) -> String {
+    let replacements: Vec<(&Block, String)> = replacements.into_iter().collect();
     let mut out = String::with_capacity(source.len());
     let mut skip_to = 0;
     for (i, line) in source.split_inclusive('\n').enumerate() {
@@ -148,12 +163,12 @@ pub fn replace_blocks(source: &str, blocks: &[(&Block, u32)]) -> String {
         if number <= skip_to {
             continue;
         }
-        if let Some((block, step)) = blocks.iter().find(|(b, _)| b.begin == number) {
-            let newline = if line.ends_with("\r\n") { "\r\n" } else { "\n" };
-            out += &block.replacement(*step, newline);
-            skip_to = block.end;
-        } else {
-            out += line;
+        match replacements.iter().find(|(b, _)| b.begin == number) {
+            Some((block, text)) => {
+                out += text;
+                skip_to = block.end;
+            }
+            None => out += line,
         }
     }
     out

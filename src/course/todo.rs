@@ -61,7 +61,7 @@ pub fn enclosing_function(source: &str, line: usize) -> Option<String> {
 }
 
 /// `NAME` of a line declaring `fn NAME` (after any `pub`, `const`, `unsafe`, ...).
-fn fn_name(line: &str) -> Option<String> {
+pub fn fn_name(line: &str) -> Option<String> {
     let code = line.split("//").next()?;
     let mut words = code.split(|c: char| !(c.is_alphanumeric() || c == '_')).filter(|w| !w.is_empty());
     words.by_ref().find(|w| *w == "fn")?;

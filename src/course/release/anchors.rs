@@ -56,27 +56,6 @@ pub fn released_block(source: &str, b: &Block, step: u32) -> Vec<(String, usize)
     out
 }
 
-/// `source` with each of `blocks` replaced by its lines of `replacements` ([`released_block`]);
-/// every other line kept byte for byte, line endings included.
-pub(super) fn replace_keeping_anchors(source: &str, blocks: &[Block], replacements: &[Vec<(String, usize)>]) -> String {
-    let mut out = String::with_capacity(source.len());
-    let mut skip_to = 0;
-    for (i, line) in source.split_inclusive('\n').enumerate() {
-        let number = i + 1;
-        if number <= skip_to {
-            continue;
-        }
-        match blocks.iter().position(|b| b.begin == number) {
-            Some(k) => {
-                replacements[k].iter().for_each(|(l, _)| out += l);
-                skip_to = blocks[k].end;
-            }
-            None => out += line,
-        }
-    }
-    out
-}
-
 /// An error for each line of a step's file that mdBook would read as an anchor but that is not
 /// an anchor line of its own (`let x = 1; // ANCHOR: x`, `/// ANCHOR: x`): mdBook leaves the
 /// whole line out of what it includes, code or doc with it, and inside a solution block the

@@ -92,7 +92,10 @@ pub fn plan(workspace: &Path, through: Option<u32>) -> Result<Plan> {
             continue;
         }
         let replacements: Vec<Vec<(String, usize)>> = blocks.iter().map(|b| released_block(source, b, step)).collect();
-        let replaced = replace_keeping_anchors(source, &blocks, &replacements);
+        let replaced = markers::splice_blocks(
+            source,
+            blocks.iter().zip(&replacements).map(|(b, lines)| (b, lines.iter().map(|(l, _)| l.as_str()).collect())),
+        );
         // the imports only the solutions used, allowed to be unused until the student's code uses them
         let solutions_text: String =
             blocks.iter().flat_map(|b| markers::block_lines(source, b)).collect::<Vec<_>>().join("\n");
